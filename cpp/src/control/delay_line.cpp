@@ -1,0 +1,35 @@
+#include "flexarm/control/delay_line.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "flexarm/core/error.hpp"
+
+namespace flexarm {
+
+int delay_in_samples(double tau_s, double rate_hz) {
+  detail::require_positive("delay tau (s)", tau_s);
+  detail::require_positive("rate (Hz)", rate_hz);
+  const double samples = tau_s * rate_hz;
+  const double whole = std::round(samples);
+  if (std::abs(samples - whole) > 1e-9 * std::max(1.0, samples) || whole > 1e8) {
+    throw InvalidArgument("delay tau = " + detail::format_number(tau_s) + " s is " +
+                          detail::format_number(samples) + " samples at " +
+                          detail::format_number(rate_hz) +
+                          " Hz; it must be a whole number of samples (choose tau = d / rate)");
+  }
+  return static_cast<int>(whole);
+}
+
+DelayLine::DelayLine(int delay_samples) {
+  detail::require(delay_samples >= 1, "delay (samples)", "an integer >= 1", delay_samples);
+  buffer_.assign(static_cast<std::size_t>(delay_samples), 0.0);
+}
+
+void DelayLine::reset(double value) noexcept {
+  std::fill(buffer_.begin(), buffer_.end(), value);
+  head_ = 0;
+}
+
+}  // namespace flexarm

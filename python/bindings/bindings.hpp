@@ -1,0 +1,12 @@
+#pragma once
+// One binding function per C++ area; module.cpp only calls them.
+
+#include <pybind11/pybind11.h>
+
+namespace flexarm::python {
+
+void bind_model(pybind11::module_& m);
+void bind_control(pybind11::module_& m);
+void bind_sim(pybind11::module_& m);
+
+}  // namespace flexarm::python
