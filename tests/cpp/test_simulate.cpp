@@ -102,7 +102,8 @@ TEST(Simulate, OutputsAreTheOutputMatrixTimesTheStates) {
 TEST(Simulate, DivergenceStopsWithTheTimeAndTheController) {
   const AmmModel m = model();
   try {
-    flexarm::simulate(m, flexarm::PdController(0.0, 1e6), paper_x0(), {100.0, 5.0, 1});
+    // negative stiffness: exponential growth at ~500 1/s, well inside RK4's stable step
+    flexarm::simulate(m, flexarm::PdController(-1e4, 0.0), paper_x0(), {1000.0, 5.0, 1});
     FAIL() << "a diverging run returned";
   } catch (const flexarm::NumericalError& e) {
     const std::string msg = e.what();

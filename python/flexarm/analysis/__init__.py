@@ -1,0 +1,16 @@
+"""Analysis of simulated trajectories: power spectra and performance metrics."""
+
+from __future__ import annotations
+
+from flexarm.analysis.metrics import SettlingResult, settling, trajectory_metrics
+from flexarm.analysis.psd import Spectrum, psd, psd_peaks, reduction_db
+
+__all__ = [
+    "SettlingResult",
+    "Spectrum",
+    "psd",
+    "psd_peaks",
+    "reduction_db",
+    "settling",
+    "trajectory_metrics",
+]

@@ -1,0 +1,97 @@
+"""Time-domain metrics of a run: settling time, steady state, ranges, control effort."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from flexarm.analysis.psd import Spectrum, psd, psd_peaks, reduction_db
+from flexarm.exceptions import InvalidParameterError
+
+__all__ = ["SettlingResult", "settling", "trajectory_metrics"]
+
+
+@dataclass(frozen=True)
+class SettlingResult:
+    """``time_s`` is None when the signal has not settled within the run."""
+
+    time_s: float | None
+    steady_state: float
+    settled: bool
+
+
+def settling(t: np.ndarray, y: np.ndarray, band: float = 0.02,
+             steady_window: float = 0.05) -> SettlingResult:
+    """Settling time: the last instant at which |y(t) - y_inf| exceeds ``band`` times
+    max |y(t) - y_inf|.
+
+    y_inf, the steady state of the simulated loop, is the mean of y over the final
+    ``steady_window`` fraction of the run. The signal counts as settled only if it stays inside
+    the band over that whole final window; otherwise ``time_s`` is None.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.shape != y.shape or t.ndim != 1 or t.size < 2:
+        raise InvalidParameterError(f"t and y must be 1-D of the same length >= 2, got {t.shape} and {y.shape}")
+    if not 0 < band < 1:
+        raise InvalidParameterError(f"band must be in (0, 1), got {band}")
+    if not 0 < steady_window <= 0.5:
+        raise InvalidParameterError(f"steady_window must be in (0, 0.5], got {steady_window}")
+    tail = max(1, int(round(steady_window * y.size)))
+    y_inf = float(np.mean(y[-tail:]))
+    dev = np.abs(y - y_inf)
+    peak = float(dev.max())
+    if peak == 0.0:
+        return SettlingResult(0.0, y_inf, True)
+    outside = np.nonzero(dev > band * peak)[0]
+    last = int(outside[-1]) if outside.size else -1
+    if last >= y.size - tail:  # still outside the band in the final window
+        return SettlingResult(None, y_inf, False)
+    return SettlingResult(float(t[last]), y_inf, True)
+
+
+def _signal_metrics(t: np.ndarray, y: np.ndarray, band: float, window: float) -> dict[str, Any]:
+    s = settling(t, y, band, window)
+    return {
+        "settling_time_s": s.time_s,
+        "settled": s.settled,
+        "steady_state": s.steady_state,
+        "min": float(y.min()),
+        "max": float(y.max()),
+    }
+
+
+def trajectory_metrics(traj: Any, analysis: dict[str, float],
+                       open_loop: Spectrum | None = None,
+                       open_loop_peaks_hz: np.ndarray | None = None) -> dict[str, Any]:
+    """The metrics of one run (see the issue's list and docs/metrics.md).
+
+    ``traj`` is a :class:`flexarm.simulation.Trajectory`; ``analysis`` the scenario's
+    [analysis] table. With ``open_loop`` (the open-loop tip-deflection PSD) and its modal
+    peaks, ``reduction_db`` is added.
+    """
+    band, window = analysis["settling_band"], analysis["steady_window"]
+    spectrum = psd(traj.tip_deflection, traj.rate_hz, analysis["psd_segment_s"],
+                   analysis["psd_overlap"])
+    metrics: dict[str, Any] = {
+        "hub_angle": _signal_metrics(traj.time, traj.theta, band, window),
+        "hub_velocity": _signal_metrics(traj.time, traj.theta_dot, band, window),
+        "tip_deflection": _signal_metrics(traj.time, traj.tip_deflection, band, window),
+        "modal": [
+            {"min": float(q.min()), "max": float(q.max())} for q in np.asarray(traj.modal).T
+        ],
+        "control": {
+            "max_abs": float(np.max(np.abs(traj.control))),
+            "rms": float(np.sqrt(np.mean(traj.control**2))),
+        },
+        "psd_peaks_hz": psd_peaks(spectrum, max_peaks=traj.n_modes).tolist(),
+    }
+    if open_loop is not None and open_loop_peaks_hz is not None:
+        metrics["reduction_db"] = [
+            {"mode": i + 1, "frequency_hz": float(f), "reduction_db": float(r)}
+            for i, (f, r) in enumerate(zip(open_loop_peaks_hz,
+                                           reduction_db(open_loop, spectrum, open_loop_peaks_hz)))
+        ]
+    return metrics

@@ -1,0 +1,82 @@
+"""Power spectral density of the vibration (paper Sec. 5) by Welch's method."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from flexarm.exceptions import InvalidParameterError
+
+__all__ = ["Spectrum", "psd", "psd_peaks", "reduction_db"]
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """One-sided PSD. ``frequency`` in Hz, ``density`` in (signal unit)^2 / Hz."""
+
+    frequency: np.ndarray
+    density: np.ndarray
+
+    def at(self, frequency_hz: float) -> float:
+        """The density in the bin nearest to ``frequency_hz``."""
+        return float(self.density[int(np.argmin(np.abs(self.frequency - frequency_hz)))])
+
+
+def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 0.5) -> Spectrum:
+    """Welch PSD with Hann segments of ``segment_s`` seconds and the mean removed per segment.
+
+    The default (1 s segments, 50 % overlap) gives 1 Hz bins: enough to resolve the first
+    mode of the paper's arm (13 Hz on the model, 16 Hz in the paper).
+
+    Parameters
+    ----------
+    x : ndarray (N,)
+        Uniformly sampled signal.
+    rate_hz : float
+        Sampling rate, Hz.
+    segment_s : float
+        Segment length, s; shortened to the signal length if longer.
+    overlap : float
+        Overlap between segments, a fraction in [0, 1).
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size < 8:
+        raise InvalidParameterError(f"x must be a 1-D signal of at least 8 samples, got shape {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise InvalidParameterError("x must be finite")
+    if not (np.isfinite(rate_hz) and rate_hz > 0):
+        raise InvalidParameterError(f"rate_hz must be finite and > 0, got {rate_hz}")
+    if not (np.isfinite(segment_s) and segment_s > 0):
+        raise InvalidParameterError(f"segment_s must be finite and > 0, got {segment_s}")
+    if not 0.0 <= overlap < 1.0:
+        raise InvalidParameterError(f"overlap must be in [0, 1), got {overlap}")
+    nperseg = min(x.size, max(8, round(segment_s * rate_hz)))
+    noverlap = min(nperseg - 1, round(overlap * nperseg))
+    f, p = signal.welch(x, fs=rate_hz, window="hann", nperseg=nperseg, noverlap=noverlap,
+                        detrend="constant", scaling="density")
+    return Spectrum(f, p)
+
+
+def psd_peaks(spectrum: Spectrum, max_peaks: int | None = None,
+              min_prominence_db: float = 10.0, dynamic_range_db: float = 200.0) -> np.ndarray:
+    """Frequencies (Hz, ascending) of the spectral peaks that stand at least
+    ``min_prominence_db`` above their surroundings and within ``dynamic_range_db`` of the
+    highest bin (below that is rounding noise of double precision); the ``max_peaks``
+    most prominent if given. The end bins (DC and Nyquist) are never peaks."""
+    level = 10.0 * np.log10(np.maximum(spectrum.density, np.finfo(float).tiny))
+    floor = level.max() - dynamic_range_db
+    idx, props = signal.find_peaks(np.maximum(level, floor), prominence=min_prominence_db)
+    if max_peaks is not None and idx.size > max_peaks:
+        idx = idx[np.argsort(props["prominences"])[::-1][:max_peaks]]
+    return np.sort(spectrum.frequency[idx])
+
+
+def reduction_db(open_loop: Spectrum, closed_loop: Spectrum,
+                 frequencies_hz: np.ndarray) -> np.ndarray:
+    """Vibration reduction 10 log10(P_open(f) / P_closed(f)) at each frequency, dB."""
+    return np.array([
+        10.0 * np.log10(open_loop.at(f) / max(closed_loop.at(f), np.finfo(float).tiny))
+        for f in np.asarray(frequencies_hz, dtype=float)
+    ])

@@ -1,0 +1,20 @@
+"""Subcommands of ``python -m flexarm``.
+
+Each command is a module with ``HELP`` (one line), ``populate_parser(parser)`` and
+``run(args) -> int``. Register a new one in :data:`COMMANDS` (the order of ``--help``).
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+
+from flexarm.cli import modes, report, scenario, simulate
+
+COMMANDS: dict[str, ModuleType] = {
+    "modes": modes,
+    "simulate": simulate,
+    "report": report,
+    "scenario": scenario,
+}
+
+__all__ = ["COMMANDS"]

@@ -1,0 +1,45 @@
+"""``flexarm modes``: natural frequencies and the matrices of the model."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
+
+HELP = "natural frequencies (Hz) of the AMM model and its M, K, D matrices"
+
+
+def populate_parser(parser: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    scenario = scenario_from_args(args)
+    model = scenario.model
+    freqs = model.natural_frequencies / (2 * math.pi)
+    result = {
+        "frequencies_hz": freqs,
+        "damping_ratios": model.damping_ratios,
+        "M": model.mass,
+        "K": model.stiffness,
+        "D": model.damping,
+        "scenario": scenario.to_json(),
+    }
+    if args.json:
+        emit_json(result)
+        return 0
+    print(f"AMM model: {model.n_modes} clamped-free modes, {model.normalization} normalisation, "
+          f"Rayleigh alpha = {model.rayleigh_alpha:.4g} 1/s, beta = {model.rayleigh_beta:.4g} s")
+    print(f"{'mode':>4} {'frequency (Hz)':>15} {'(rad/s)':>10} {'damping ratio':>14}")
+    for i, (f, z) in enumerate(zip(freqs, model.damping_ratios), start=1):
+        print(f"{i:>4} {f:>15.4f} {2 * math.pi * f:>10.2f} {z:>14.4f}")
+    with np.printoptions(precision=6, suppress=False, linewidth=100):
+        for name, matrix in (("M (kg m^2, kg m, kg)", model.mass),
+                             ("K (N m / unit)", model.stiffness),
+                             ("D", model.damping)):
+            print(f"\n{name}:\n{matrix}")
+    return 0

@@ -1,0 +1,25 @@
+"""``flexarm report``: run the paper's study and write the report."""
+
+from __future__ import annotations
+
+import argparse
+
+from flexarm.cli.common import add_scenario_arguments, progress, scenario_from_args
+
+HELP = "run the paper's four scenarios and write the report (HTML, Markdown, JSON, PNG, CSV)"
+
+
+def populate_parser(parser: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(parser)
+    parser.add_argument("--out", default="flexarm-report", metavar="DIR",
+                        help="output folder (default: ./flexarm-report)")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def run(args: argparse.Namespace) -> int:
+    from flexarm.report import write_report  # matplotlib is imported only for the report
+
+    scenario = scenario_from_args(args)
+    write_report(scenario, args.out, progress=(lambda m: None) if args.quiet else progress)
+    print(f"{args.out}/index.html")
+    return 0

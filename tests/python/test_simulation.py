@@ -1,0 +1,94 @@
+"""The closed loop through the bindings, against loops written here in numpy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+import flexarm
+from flexarm.config import load_scenario
+from flexarm.simulation import run
+
+
+def rk4_maps(A, B, h):
+    """One RK4 step of x' = A x + B u with u held: x+ = P x + G u (Taylor polynomials)."""
+    n = A.shape[0]
+    Z = A * h
+    eye = np.eye(n)
+    P = eye + Z + Z @ Z / 2 + Z @ Z @ Z / 6 + Z @ Z @ Z @ Z / 24
+    G = h * (eye + Z / 2 + Z @ Z / 6 + Z @ Z @ Z / 24) @ B
+    return P, G[:, 0]
+
+
+@pytest.mark.parametrize("controller", ["open", "pd", "dfs", "lqr-paper"])
+def test_loop_matches_a_numpy_loop(controller):
+    s = load_scenario(overrides={"simulation.duration_s": 0.3})
+    traj = run(s, controller)
+    model = s.model
+    P, G = rk4_maps(model.A, model.B, 1.0 / s.rate_hz)
+    x = s.initial_state.copy()
+    history = [x[0]] * 5
+    K = s.paper_lqr_gain()
+    states = []
+    for _ in range(traj.time.size):
+        if controller == "open":
+            u = 0.0
+        elif controller == "pd":
+            u = -(1.2 * x[0] + 0.8 * x[3])
+        elif controller == "dfs":
+            u = -55.0 * (x[0] - history[-5])
+            history.append(x[0])
+        else:
+            u = -K @ x
+        states.append(x)
+        x = P @ x + G * u
+    states = np.array(states)
+    scale = np.abs(states).max(axis=0)
+    np.testing.assert_allclose(traj.states / scale, states / scale, rtol=0, atol=1e-11)
+
+
+def test_held_control_matches_the_exact_zoh_solution_to_rk4_accuracy():
+    s = load_scenario(overrides={"simulation.duration_s": 0.5, "simulation.substeps": 8})
+    traj = run(s, "pd")
+    model = s.model
+    n = model.n_states
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n], aug[:n, n] = model.A, model.B[:, 0]
+    E = linalg.expm(aug * 1e-3)
+    Phi, Gam = E[:n, :n], E[:n, n]
+    x = s.initial_state.copy()
+    worst = 0.0
+    for k in range(traj.time.size):
+        worst = max(worst, np.max(np.abs(traj.states[k] - x) / np.abs(traj.states).max(axis=0)))
+        x = Phi @ x + Gam * (-(1.2 * x[0] + 0.8 * x[3]))
+    assert worst < 1e-6  # RK4 with 8 substeps: (w h)^4 ~ 1e-6 over the run
+
+
+def test_outputs_and_modal_views():
+    s = load_scenario(overrides={"simulation.duration_s": 0.1})
+    traj = run(s, "open")
+    assert traj.states.shape == (101, 6)
+    np.testing.assert_allclose(traj.tip_deflection, traj.modal.sum(axis=1), rtol=1e-12)
+    np.testing.assert_allclose(traj.tip_displacement, 0.9 * traj.theta + traj.tip_deflection)
+    np.testing.assert_allclose(traj.time, np.arange(101) * 1e-3)
+
+
+def test_divergence_is_an_error_with_time_and_controller():
+    model = flexarm.AmmModel(flexarm.BeamParameters(), 2)
+    with pytest.raises(flexarm.NumericalError, match=r"non-finite at t = .* controller 'pd'"):
+        # negative stiffness: exponential growth at ~500 1/s, well inside RK4's stable step
+        flexarm._core.simulate(model, flexarm.PdController(-1e4, 0.0), np.zeros(6) + 1e-3,
+                               rate_hz=1000.0, duration_s=5.0)
+
+
+def test_bad_input():
+    model = flexarm.AmmModel(flexarm.BeamParameters(), 2)
+    with pytest.raises(ValueError, match="x0 must have n_states = 6"):
+        flexarm._core.simulate(model, flexarm.OpenLoop(), np.zeros(4))
+    with pytest.raises(ValueError, match="whole number of samples"):
+        flexarm.delay_in_samples(0.0055, 1000.0)
+    with pytest.raises(ValueError, match="dfs.k must be finite and non-zero"):
+        flexarm.DelayedFeedbackController(0.0, 5)
+    with pytest.raises(ValueError, match="state feedback gain K must have n_states = 6"):
+        flexarm._core.simulate(model, flexarm.StateFeedbackController(np.ones(3)), np.zeros(6))
