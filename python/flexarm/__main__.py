@@ -24,8 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"flexarm {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, module in COMMANDS.items():
-        cmd = sub.add_parser(name, help=module.HELP, description=module.HELP,
-                             allow_abbrev=False)
+        cmd = sub.add_parser(name, help=module.HELP, description=module.HELP, allow_abbrev=False)
         module.populate_parser(cmd)
         cmd.set_defaults(_run=module.run)
     return parser

@@ -188,8 +188,14 @@ def _choice(key: str, value: str, allowed: tuple[str, ...]) -> str:
     return value
 
 
-def _finite(key: str, value: float, *, positive: bool = False, lo: float | None = None,
-            hi: float | None = None) -> float:
+def _finite(
+    key: str,
+    value: float,
+    *,
+    positive: bool = False,
+    lo: float | None = None,
+    hi: float | None = None,
+) -> float:
     if not math.isfinite(value) or (positive and value <= 0):
         raise ScenarioError(f"{key} must be finite{' and > 0' if positive else ''}, got {value}")
     if (lo is not None and value < lo) or (hi is not None and value > hi):
@@ -271,8 +277,9 @@ class Scenario:
     def paper_lqr_gain(self) -> np.ndarray:
         """The paper's printed LQR gain in the model's block order (zeros for modes > 2)."""
         c = self.data["controllers"]["lqr_paper"]
-        return _read_paper_vector(c["gain"], c["gain_order"], self.n_modes,
-                                  "controllers.lqr_paper.gain")
+        return _read_paper_vector(
+            c["gain"], c["gain_order"], self.n_modes, "controllers.lqr_paper.gain"
+        )
 
     @property
     def dfs_delay_samples(self) -> int:
@@ -319,8 +326,11 @@ class Scenario:
         _choice("model.normalization", d["model"]["normalization"], NORMALIZATIONS)
         _choice("model.damping.kind", d["model"]["damping"]["kind"], DAMPING_KINDS)
         _choice("initial_state.order", d["initial_state"]["order"], INITIAL_STATE_ORDERS)
-        _choice("controllers.lqr_paper.gain_order", d["controllers"]["lqr_paper"]["gain_order"],
-                ("block", "printed"))
+        _choice(
+            "controllers.lqr_paper.gain_order",
+            d["controllers"]["lqr_paper"]["gain_order"],
+            ("block", "printed"),
+        )
         _choice("simulation.integrator", d["simulation"]["integrator"], INTEGRATORS)
         _finite("simulation.rate_hz", d["simulation"]["rate_hz"], positive=True)
         _finite("simulation.duration_s", d["simulation"]["duration_s"], positive=True)
@@ -357,8 +367,9 @@ def state_names(n_modes: int) -> list[str]:
     return ["theta", *q, "theta_dot", *[f"{name}_dot" for name in q]]
 
 
-def load_scenario(path: str | Path | None = None,
-                  overrides: Mapping[str, Any] | None = None) -> Scenario:
+def load_scenario(
+    path: str | Path | None = None, overrides: Mapping[str, Any] | None = None
+) -> Scenario:
     """The built-in paper scenario, with a TOML file and dotted-key overrides merged on top.
 
     Raises

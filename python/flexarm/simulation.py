@@ -24,8 +24,9 @@ CONTROLLERS: dict[str, ControllerFactory] = {}
 DESCRIPTIONS: dict[str, str] = {}
 
 
-def register_controller(name: str, description: str) -> Callable[[ControllerFactory],
-                                                                   ControllerFactory]:
+def register_controller(
+    name: str, description: str
+) -> Callable[[ControllerFactory], ControllerFactory]:
     """Decorator adding a controller factory to :data:`CONTROLLERS`."""
 
     def add(factory: ControllerFactory) -> ControllerFactory:
@@ -132,5 +133,11 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         duration_s=scenario.duration_s,
         substeps=scenario.substeps,
     )
-    return Trajectory(controller, scenario.n_modes, result["time"], result["states"],
-                      result["control"], result["outputs"])
+    return Trajectory(
+        controller,
+        scenario.n_modes,
+        result["time"],
+        result["states"],
+        result["control"],
+        result["outputs"],
+    )

@@ -35,8 +35,13 @@ def test_help_lists_every_command(capsys):
 
 
 def test_console_script_equals_python_m(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "flexarm", "modes", "--json"],
-                          capture_output=True, text=True, check=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [sys.executable, "-m", "flexarm", "modes", "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=tmp_path,
+    )
     data = json.loads(proc.stdout)
     assert len(data["frequencies_hz"]) == 2
 
@@ -80,13 +85,23 @@ def test_simulate_json_metrics(capsys):
 
 def test_simulate_csv(capsys, tmp_path):
     path = tmp_path / "run.csv"
-    code, out, _ = run_cli(capsys, "simulate", "--controller", "pd", "--duration", "0.2",
-                           "--csv", str(path))
+    code, out, _ = run_cli(
+        capsys, "simulate", "--controller", "pd", "--duration", "0.2", "--csv", str(path)
+    )
     assert code == 0 and "settling" in out
     with path.open() as f:
         rows = list(csv.reader(f))
-    assert rows[0] == ["t", "theta", "q1", "q2", "theta_dot", "q1_dot", "q2_dot", "u",
-                       "tip_deflection"]
+    assert rows[0] == [
+        "t",
+        "theta",
+        "q1",
+        "q2",
+        "theta_dot",
+        "q1_dot",
+        "q2_dot",
+        "u",
+        "tip_deflection",
+    ]
     table = np.array(rows[1:], dtype=float)
     assert table.shape == (201, 9)
     np.testing.assert_allclose(table[:, 0], np.arange(201) * 1e-3, atol=1e-15)
@@ -140,8 +155,9 @@ def test_failed_run_keeps_an_existing_csv(capsys, tmp_path):
     path.write_text("precious\n")
     scenario = tmp_path / "unstable.toml"
     scenario.write_text("[controllers.pd]\nkp = -1e4\nkd = 0.0\n[simulation]\nduration_s = 5.0\n")
-    code, _, err = run_cli(capsys, "simulate", "--controller", "pd", "--scenario", str(scenario),
-                           "--csv", str(path))
+    code, _, err = run_cli(
+        capsys, "simulate", "--controller", "pd", "--scenario", str(scenario), "--csv", str(path)
+    )
     assert code == 2 and "non-finite" in err
     assert path.read_text() == "precious\n"
     assert list(tmp_path.glob(".keep.csv.*")) == []

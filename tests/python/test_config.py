@@ -46,7 +46,10 @@ def test_file_overrides_and_dotted_overrides(tmp_path):
         ("[model]\nn_modes = 2.5\n", "model.n_modes must be an integer"),
         ("[model]\nnormalization = 'unit'\n", "model.normalization must be one of"),
         ("[model.damping]\nzeta1 = 1.5\n", "damping.zeta1"),
-        ("[initial_state]\nvalues = [0, 1]\n", "initial_state.values must have 2 (n_modes + 1) = 6 entries, got 2"),
+        (
+            "[initial_state]\nvalues = [0, 1]\n",
+            "initial_state.values must have 2 (n_modes + 1) = 6 entries, got 2",
+        ),
         ("[simulation]\nrate_hz = 0\n", "simulation.rate_hz must be finite and > 0"),
         ("[simulation]\nsubsteps = 0\n", "simulation.substeps must be an integer >= 1"),
         ("[controllers.dfs]\nk = 0\n", "controllers.dfs.k must be non-zero"),
@@ -93,8 +96,9 @@ def test_paper_gain_reading():
     np.testing.assert_array_equal(block, [3.1623, 2.1991, 8.1477, 0.4476, 0.5333, 5.1509])
     printed = load_scenario(overrides={"controllers.lqr_paper.gain_order": "printed"})
     # printed order [theta, theta', q1, q2, q1', q2'] -> block [theta, q1, q2, theta', q1', q2']
-    np.testing.assert_array_equal(printed.paper_lqr_gain(),
-                                  [3.1623, 8.1477, 0.4476, 2.1991, 0.5333, 5.1509])
+    np.testing.assert_array_equal(
+        printed.paper_lqr_gain(), [3.1623, 8.1477, 0.4476, 2.1991, 0.5333, 5.1509]
+    )
 
 
 def test_default_text_is_the_packaged_file():

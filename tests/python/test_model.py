@@ -25,8 +25,10 @@ def textbook_mode(beta_l: float, length: float):
 
 def roots_clamped_free(n: int) -> list[float]:
     f = lambda b: 1 + math.cos(b) * math.cosh(b)  # noqa: E731
-    return [optimize.brentq(f, (i + 0.5) * math.pi - 1.3, (i + 0.5) * math.pi + 0.5 if i else 2.5)
-            for i in range(n)]
+    return [
+        optimize.brentq(f, (i + 0.5) * math.pi - 1.3, (i + 0.5) * math.pi + 0.5 if i else 2.5)
+        for i in range(n)
+    ]
 
 
 def test_eigenvalues_match_brentq_on_the_textbook_equation():
@@ -43,18 +45,25 @@ def test_mass_matrix_against_quadrature_of_textbook_modes():
     L, rho_a = beam.length, beam.density * beam.width * beam.thickness
     phis = [textbook_mode(r, L) for r in roots_clamped_free(n)]
     dphi_tip = [
-        (p(L) - p(L - 1e-6)) / 1e-6 for p in phis  # slope at the tip, one-sided difference
+        (p(L) - p(L - 1e-6)) / 1e-6
+        for p in phis  # slope at the tip, one-sided difference
     ]
     expected = np.zeros((n + 1, n + 1))
-    expected[0, 0] = beam.hub_inertia + rho_a * L**3 / 3 + beam.payload_mass * L**2 + beam.payload_inertia
+    expected[0, 0] = (
+        beam.hub_inertia + rho_a * L**3 / 3 + beam.payload_mass * L**2 + beam.payload_inertia
+    )
     for i, p in enumerate(phis):
         expected[0, i + 1] = expected[i + 1, 0] = (
             rho_a * integrate.quad(lambda x: x * p(x), 0, L, epsabs=1e-13)[0]
-            + beam.payload_mass * L * p(L) + beam.payload_inertia * dphi_tip[i])
+            + beam.payload_mass * L * p(L)
+            + beam.payload_inertia * dphi_tip[i]
+        )
         for j, q in enumerate(phis):
             expected[i + 1, j + 1] = (
                 rho_a * integrate.quad(lambda x: p(x) * q(x), 0, L, epsabs=1e-13, limit=200)[0]
-                + beam.payload_mass * p(L) * q(L) + beam.payload_inertia * dphi_tip[i] * dphi_tip[j])
+                + beam.payload_mass * p(L) * q(L)
+                + beam.payload_inertia * dphi_tip[i] * dphi_tip[j]
+            )
     np.testing.assert_allclose(model.mass, expected, rtol=1e-5, atol=1e-9)
 
 
@@ -84,7 +93,9 @@ def test_state_space_against_scipy():
     model = flexarm.AmmModel(flexarm.BeamParameters(), 3)
     m_inv = linalg.inv(model.mass)
     nc = 4
-    A = np.block([[np.zeros((nc, nc)), np.eye(nc)], [-m_inv @ model.stiffness, -m_inv @ model.damping]])
+    A = np.block(
+        [[np.zeros((nc, nc)), np.eye(nc)], [-m_inv @ model.stiffness, -m_inv @ model.damping]]
+    )
     np.testing.assert_allclose(model.A, A, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(model.B[nc:, 0], m_inv[:, 0], rtol=1e-12)
     # damping ratios from the eigenvalues of A
@@ -97,7 +108,9 @@ def test_state_space_against_scipy():
 def test_bad_parameters_raise_value_errors_that_name_them():
     beam = flexarm.BeamParameters()
     beam.youngs_modulus = -71e9
-    with pytest.raises(ValueError, match=r"beam.youngs_modulus must be finite and > 0, got -7.1e\+10"):
+    with pytest.raises(
+        ValueError, match=r"beam.youngs_modulus must be finite and > 0, got -7.1e\+10"
+    ):
         flexarm.AmmModel(beam, 2)
     with pytest.raises(flexarm.InvalidParameterError, match="n_modes"):
         flexarm.AmmModel(flexarm.BeamParameters(), 0)

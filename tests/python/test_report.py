@@ -22,8 +22,13 @@ def test_all_files_are_written(report_dir):
     for name in ("index.html", "report.md", "metrics.json"):
         assert (report_dir / name).stat().st_size > 0
     figures = sorted(p.name for p in (report_dir / "figures").glob("*.png"))
-    for expected in ("fig5_open.png", "fig6_dfs.png", "fig7_lqr-paper.png", "fig8_pd.png",
-                     "fig9_reduction.png"):
+    for expected in (
+        "fig5_open.png",
+        "fig6_dfs.png",
+        "fig7_lqr-paper.png",
+        "fig8_pd.png",
+        "fig9_reduction.png",
+    ):
         assert expected in figures
     for name in ("open", "dfs", "lqr-paper", "pd"):
         assert (report_dir / "data" / f"trajectory_{name}.csv").exists()
@@ -49,7 +54,7 @@ def test_paper_table_verdicts_follow_from_the_numbers(report_dir):
     assert len(rows) >= 10
     freq_rows = [r for r in rows if r["claim"].startswith("natural frequency")]
     assert len(freq_rows) == 2
-    for row, paper in zip(freq_rows, (16.0, 55.0)):
+    for row, paper in zip(freq_rows, (16.0, 55.0), strict=True):
         model = float(row["model"].split()[0])
         expected = "agree" if abs(model - paper) <= RELATIVE_TOLERANCE * paper else "disagree"
         assert row["verdict"] == expected

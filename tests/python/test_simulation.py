@@ -78,8 +78,13 @@ def test_divergence_is_an_error_with_time_and_controller():
     model = flexarm.AmmModel(flexarm.BeamParameters(), 2)
     with pytest.raises(flexarm.NumericalError, match=r"non-finite at t = .* controller 'pd'"):
         # negative stiffness: exponential growth at ~500 1/s, well inside RK4's stable step
-        flexarm._core.simulate(model, flexarm.PdController(-1e4, 0.0), np.zeros(6) + 1e-3,
-                               rate_hz=1000.0, duration_s=5.0)
+        flexarm._core.simulate(
+            model,
+            flexarm.PdController(-1e4, 0.0),
+            np.zeros(6) + 1e-3,
+            rate_hz=1000.0,
+            duration_s=5.0,
+        )
 
 
 def test_bad_input():
@@ -88,7 +93,7 @@ def test_bad_input():
         flexarm._core.simulate(model, flexarm.OpenLoop(), np.zeros(4))
     with pytest.raises(ValueError, match="whole number of samples"):
         flexarm.delay_in_samples(0.0055, 1000.0)
-    with pytest.raises(ValueError, match="dfs.k must be finite and non-zero"):
+    with pytest.raises(ValueError, match=r"dfs\.k must be finite and non-zero"):
         flexarm.DelayedFeedbackController(0.0, 5)
     with pytest.raises(ValueError, match="state feedback gain K must have n_states = 6"):
         flexarm._core.simulate(model, flexarm.StateFeedbackController(np.ones(3)), np.zeros(6))

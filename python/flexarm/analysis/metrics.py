@@ -22,8 +22,9 @@ class SettlingResult:
     settled: bool
 
 
-def settling(t: np.ndarray, y: np.ndarray, band: float = 0.02,
-             steady_window: float = 0.05) -> SettlingResult:
+def settling(
+    t: np.ndarray, y: np.ndarray, band: float = 0.02, steady_window: float = 0.05
+) -> SettlingResult:
     """Settling time: the last instant at which |y(t) - y_inf| exceeds ``band`` times
     max |y(t) - y_inf|.
 
@@ -34,12 +35,14 @@ def settling(t: np.ndarray, y: np.ndarray, band: float = 0.02,
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if t.shape != y.shape or t.ndim != 1 or t.size < 2:
-        raise InvalidParameterError(f"t and y must be 1-D of the same length >= 2, got {t.shape} and {y.shape}")
+        raise InvalidParameterError(
+            f"t and y must be 1-D of the same length >= 2, got {t.shape} and {y.shape}"
+        )
     if not 0 < band < 1:
         raise InvalidParameterError(f"band must be in (0, 1), got {band}")
     if not 0 < steady_window <= 0.5:
         raise InvalidParameterError(f"steady_window must be in (0, 0.5], got {steady_window}")
-    tail = max(1, int(round(steady_window * y.size)))
+    tail = max(1, round(steady_window * y.size))
     y_inf = float(np.mean(y[-tail:]))
     dev = np.abs(y - y_inf)
     peak = float(dev.max())
@@ -63,9 +66,12 @@ def _signal_metrics(t: np.ndarray, y: np.ndarray, band: float, window: float) ->
     }
 
 
-def trajectory_metrics(traj: Any, analysis: dict[str, float],
-                       open_loop: Spectrum | None = None,
-                       open_loop_peaks_hz: np.ndarray | None = None) -> dict[str, Any]:
+def trajectory_metrics(
+    traj: Any,
+    analysis: dict[str, float],
+    open_loop: Spectrum | None = None,
+    open_loop_peaks_hz: np.ndarray | None = None,
+) -> dict[str, Any]:
     """The metrics of one run (see the issue's list and docs/metrics.md).
 
     ``traj`` is a :class:`flexarm.simulation.Trajectory`; ``analysis`` the scenario's
@@ -73,15 +79,14 @@ def trajectory_metrics(traj: Any, analysis: dict[str, float],
     peaks, ``reduction_db`` is added.
     """
     band, window = analysis["settling_band"], analysis["steady_window"]
-    spectrum = psd(traj.tip_deflection, traj.rate_hz, analysis["psd_segment_s"],
-                   analysis["psd_overlap"])
+    spectrum = psd(
+        traj.tip_deflection, traj.rate_hz, analysis["psd_segment_s"], analysis["psd_overlap"]
+    )
     metrics: dict[str, Any] = {
         "hub_angle": _signal_metrics(traj.time, traj.theta, band, window),
         "hub_velocity": _signal_metrics(traj.time, traj.theta_dot, band, window),
         "tip_deflection": _signal_metrics(traj.time, traj.tip_deflection, band, window),
-        "modal": [
-            {"min": float(q.min()), "max": float(q.max())} for q in np.asarray(traj.modal).T
-        ],
+        "modal": [{"min": float(q.min()), "max": float(q.max())} for q in np.asarray(traj.modal).T],
         "control": {
             "max_abs": float(np.max(np.abs(traj.control))),
             "rms": float(np.sqrt(np.mean(traj.control**2))),
@@ -91,7 +96,12 @@ def trajectory_metrics(traj: Any, analysis: dict[str, float],
     if open_loop is not None and open_loop_peaks_hz is not None:
         metrics["reduction_db"] = [
             {"mode": i + 1, "frequency_hz": float(f), "reduction_db": float(r)}
-            for i, (f, r) in enumerate(zip(open_loop_peaks_hz,
-                                           reduction_db(open_loop, spectrum, open_loop_peaks_hz)))
+            for i, (f, r) in enumerate(
+                zip(
+                    open_loop_peaks_hz,
+                    reduction_db(open_loop, spectrum, open_loop_peaks_hz),
+                    strict=True,
+                )
+            )
         ]
     return metrics

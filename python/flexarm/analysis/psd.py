@@ -43,7 +43,9 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
     """
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 8:
-        raise InvalidParameterError(f"x must be a 1-D signal of at least 8 samples, got shape {x.shape}")
+        raise InvalidParameterError(
+            f"x must be a 1-D signal of at least 8 samples, got shape {x.shape}"
+        )
     if not np.all(np.isfinite(x)):
         raise InvalidParameterError("x must be finite")
     if not (np.isfinite(rate_hz) and rate_hz > 0):
@@ -54,13 +56,24 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
         raise InvalidParameterError(f"overlap must be in [0, 1), got {overlap}")
     nperseg = min(x.size, max(8, round(segment_s * rate_hz)))
     noverlap = min(nperseg - 1, round(overlap * nperseg))
-    f, p = signal.welch(x, fs=rate_hz, window="hann", nperseg=nperseg, noverlap=noverlap,
-                        detrend="constant", scaling="density")
+    f, p = signal.welch(
+        x,
+        fs=rate_hz,
+        window="hann",
+        nperseg=nperseg,
+        noverlap=noverlap,
+        detrend="constant",
+        scaling="density",
+    )
     return Spectrum(f, p)
 
 
-def psd_peaks(spectrum: Spectrum, max_peaks: int | None = None,
-              min_prominence_db: float = 10.0, dynamic_range_db: float = 200.0) -> np.ndarray:
+def psd_peaks(
+    spectrum: Spectrum,
+    max_peaks: int | None = None,
+    min_prominence_db: float = 10.0,
+    dynamic_range_db: float = 200.0,
+) -> np.ndarray:
     """Frequencies (Hz, ascending) of the spectral peaks that stand at least
     ``min_prominence_db`` above their surroundings and within ``dynamic_range_db`` of the
     highest bin (below that is rounding noise of double precision); the ``max_peaks``
@@ -73,10 +86,13 @@ def psd_peaks(spectrum: Spectrum, max_peaks: int | None = None,
     return np.sort(spectrum.frequency[idx])
 
 
-def reduction_db(open_loop: Spectrum, closed_loop: Spectrum,
-                 frequencies_hz: np.ndarray) -> np.ndarray:
+def reduction_db(
+    open_loop: Spectrum, closed_loop: Spectrum, frequencies_hz: np.ndarray
+) -> np.ndarray:
     """Vibration reduction 10 log10(P_open(f) / P_closed(f)) at each frequency, dB."""
-    return np.array([
-        10.0 * np.log10(open_loop.at(f) / max(closed_loop.at(f), np.finfo(float).tiny))
-        for f in np.asarray(frequencies_hz, dtype=float)
-    ])
+    return np.array(
+        [
+            10.0 * np.log10(open_loop.at(f) / max(closed_loop.at(f), np.finfo(float).tiny))
+            for f in np.asarray(frequencies_hz, dtype=float)
+        ]
+    )

@@ -28,11 +28,15 @@ __all__ = [
 
 def add_scenario_arguments(parser: argparse.ArgumentParser, *, modes: bool = True) -> None:
     """--scenario FILE (and --modes N): every command reads a scenario."""
-    parser.add_argument("--scenario", metavar="FILE.toml",
-                        help="scenario file overriding the built-in paper scenario")
+    parser.add_argument(
+        "--scenario",
+        metavar="FILE.toml",
+        help="scenario file overriding the built-in paper scenario",
+    )
     if modes:
-        parser.add_argument("--modes", type=int, metavar="N",
-                            help="number of assumed modes (model.n_modes)")
+        parser.add_argument(
+            "--modes", type=int, metavar="N", help="number of assumed modes (model.n_modes)"
+        )
 
 
 def scenario_from_args(args: argparse.Namespace, **overrides: Any) -> Scenario:

@@ -32,14 +32,18 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(result)
         return 0
-    print(f"AMM model: {model.n_modes} clamped-free modes, {model.normalization} normalisation, "
-          f"Rayleigh alpha = {model.rayleigh_alpha:.4g} 1/s, beta = {model.rayleigh_beta:.4g} s")
+    print(
+        f"AMM model: {model.n_modes} clamped-free modes, {model.normalization} normalisation, "
+        f"Rayleigh alpha = {model.rayleigh_alpha:.4g} 1/s, beta = {model.rayleigh_beta:.4g} s"
+    )
     print(f"{'mode':>4} {'frequency (Hz)':>15} {'(rad/s)':>10} {'damping ratio':>14}")
-    for i, (f, z) in enumerate(zip(freqs, model.damping_ratios), start=1):
+    for i, (f, z) in enumerate(zip(freqs, model.damping_ratios, strict=True), start=1):
         print(f"{i:>4} {f:>15.4f} {2 * math.pi * f:>10.2f} {z:>14.4f}")
     with np.printoptions(precision=6, suppress=False, linewidth=100):
-        for name, matrix in (("M (kg m^2, kg m, kg)", model.mass),
-                             ("K (N m / unit)", model.stiffness),
-                             ("D", model.damping)):
+        for name, matrix in (
+            ("M (kg m^2, kg m, kg)", model.mass),
+            ("K (N m / unit)", model.stiffness),
+            ("D", model.damping),
+        ):
             print(f"\n{name}:\n{matrix}")
     return 0

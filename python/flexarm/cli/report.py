@@ -11,8 +11,12 @@ HELP = "run the paper's four scenarios and write the report (HTML, Markdown, JSO
 
 def populate_parser(parser: argparse.ArgumentParser) -> None:
     add_scenario_arguments(parser)
-    parser.add_argument("--out", default="flexarm-report", metavar="DIR",
-                        help="output folder (default: ./flexarm-report)")
+    parser.add_argument(
+        "--out",
+        default="flexarm-report",
+        metavar="DIR",
+        help="output folder (default: ./flexarm-report)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 

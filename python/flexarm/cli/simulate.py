@@ -8,21 +8,29 @@ from typing import IO
 
 from flexarm.analysis import psd, psd_peaks, trajectory_metrics
 from flexarm.cli.common import add_scenario_arguments, atomic_write, emit_json, scenario_from_args
-from flexarm.simulation import CONTROLLERS, DESCRIPTIONS, Trajectory, run as run_scenario
+from flexarm.simulation import CONTROLLERS, DESCRIPTIONS, Trajectory
+from flexarm.simulation import run as run_scenario
 
 HELP = "simulate one controller on the model and print its metrics"
 
 
 def populate_parser(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--controller", required=True, choices=list(CONTROLLERS),
-                        help="; ".join(f"{k}: {v}" for k, v in DESCRIPTIONS.items()))
+    parser.add_argument(
+        "--controller",
+        required=True,
+        choices=list(CONTROLLERS),
+        help="; ".join(f"{k}: {v}" for k, v in DESCRIPTIONS.items()),
+    )
     add_scenario_arguments(parser)
     parser.add_argument("--duration", type=float, metavar="S", help="simulated time, s")
     parser.add_argument("--rate", type=float, metavar="HZ", help="control rate, Hz")
     parser.add_argument("--substeps", type=int, metavar="N", help="RK4 steps per period")
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
-    parser.add_argument("--csv", metavar="FILE",
-                        help="write the trajectory, one row per sample (written only on success)")
+    parser.add_argument(
+        "--csv",
+        metavar="FILE",
+        help="write the trajectory, one row per sample (written only on success)",
+    )
 
 
 def write_csv(traj: Trajectory, stream: IO[str]) -> None:
@@ -33,43 +41,64 @@ def write_csv(traj: Trajectory, stream: IO[str]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    scenario = scenario_from_args(args, **{
-        "simulation.duration_s": args.duration,
-        "simulation.rate_hz": args.rate,
-        "simulation.substeps": args.substeps,
-    })
+    scenario = scenario_from_args(
+        args,
+        **{
+            "simulation.duration_s": args.duration,
+            "simulation.rate_hz": args.rate,
+            "simulation.substeps": args.substeps,
+        },
+    )
     analysis = scenario.section("analysis")
     traj = run_scenario(scenario, args.controller)
     if args.controller == "open":
         metrics = trajectory_metrics(traj, analysis)
     else:
         open_traj = run_scenario(scenario, "open")
-        spectrum = psd(open_traj.tip_deflection, open_traj.rate_hz, analysis["psd_segment_s"],
-                       analysis["psd_overlap"])
-        metrics = trajectory_metrics(traj, analysis, spectrum,
-                                     psd_peaks(spectrum, max_peaks=scenario.n_modes))
+        spectrum = psd(
+            open_traj.tip_deflection,
+            open_traj.rate_hz,
+            analysis["psd_segment_s"],
+            analysis["psd_overlap"],
+        )
+        metrics = trajectory_metrics(
+            traj, analysis, spectrum, psd_peaks(spectrum, max_peaks=scenario.n_modes)
+        )
     if args.csv:
         atomic_write(args.csv, lambda stream: write_csv(traj, stream))
     if args.json:
-        emit_json({"controller": args.controller, "scenario": scenario.to_json(),
-                   "metrics": metrics})
+        emit_json(
+            {"controller": args.controller, "scenario": scenario.to_json(), "metrics": metrics}
+        )
         return 0
     print(f"controller {args.controller}: {DESCRIPTIONS[args.controller]}")
-    print(f"{scenario.duration_s:g} s at {scenario.rate_hz:g} Hz, {scenario.n_modes} modes, "
-          f"x0 (block order) = {scenario.initial_state.tolist()}")
-    for key, label, unit in (("hub_angle", "hub angle", "rad"),
-                             ("hub_velocity", "hub velocity", "rad/s"),
-                             ("tip_deflection", "tip deflection", "m")):
+    print(
+        f"{scenario.duration_s:g} s at {scenario.rate_hz:g} Hz, {scenario.n_modes} modes, "
+        f"x0 (block order) = {scenario.initial_state.tolist()}"
+    )
+    for key, label, unit in (
+        ("hub_angle", "hub angle", "rad"),
+        ("hub_velocity", "hub velocity", "rad/s"),
+        ("tip_deflection", "tip deflection", "m"),
+    ):
         m = metrics[key]
         ts = "not settled" if m["settling_time_s"] is None else f"{m['settling_time_s']:.3f} s"
-        print(f"  {label:15s} range [{m['min']:+.4g}, {m['max']:+.4g}] {unit}, "
-              f"steady state {m['steady_state']:+.4g}, settling {ts}")
-    print(f"  control         max |u| {metrics['control']['max_abs']:.4g} N m, "
-          f"rms {metrics['control']['rms']:.4g} N m")
-    print(f"  PSD peaks (tip deflection): {', '.join(f'{f:g} Hz' for f in metrics['psd_peaks_hz'])}")
+        print(
+            f"  {label:15s} range [{m['min']:+.4g}, {m['max']:+.4g}] {unit}, "
+            f"steady state {m['steady_state']:+.4g}, settling {ts}"
+        )
+    print(
+        f"  control         max |u| {metrics['control']['max_abs']:.4g} N m, "
+        f"rms {metrics['control']['rms']:.4g} N m"
+    )
+    print(
+        f"  PSD peaks (tip deflection): {', '.join(f'{f:g} Hz' for f in metrics['psd_peaks_hz'])}"
+    )
     for r in metrics.get("reduction_db", []):
-        print(f"  reduction at open-loop mode {r['mode']} ({r['frequency_hz']:g} Hz): "
-              f"{r['reduction_db']:+.1f} dB")
+        print(
+            f"  reduction at open-loop mode {r['mode']} ({r['frequency_hz']:g} Hz): "
+            f"{r['reduction_db']:+.1f} dB"
+        )
     if args.csv:
         print(f"  trajectory written to {args.csv}")
     return 0

@@ -32,8 +32,11 @@ class ReportContext:
         return [name for name in self.trajectories if name != "open"]
 
 
-def build_context(scenario: Scenario, controllers: tuple[str, ...] = PAPER_CONTROLLERS,
-                  progress: Callable[[str], None] = lambda message: None) -> ReportContext:
+def build_context(
+    scenario: Scenario,
+    controllers: tuple[str, ...] = PAPER_CONTROLLERS,
+    progress: Callable[[str], None] = lambda message: None,
+) -> ReportContext:
     """Simulate each controller and compute its spectrum and metrics."""
     analysis = scenario.section("analysis")
     trajectories: dict[str, Trajectory] = {}
@@ -41,13 +44,20 @@ def build_context(scenario: Scenario, controllers: tuple[str, ...] = PAPER_CONTR
     for name in controllers:
         progress(f"  simulating {name}")
         trajectories[name] = run(scenario, name)
-        spectra[name] = psd(trajectories[name].tip_deflection, scenario.rate_hz,
-                            analysis["psd_segment_s"], analysis["psd_overlap"])
+        spectra[name] = psd(
+            trajectories[name].tip_deflection,
+            scenario.rate_hz,
+            analysis["psd_segment_s"],
+            analysis["psd_overlap"],
+        )
     peaks = psd_peaks(spectra["open"], max_peaks=scenario.n_modes)
     metrics = {
-        name: trajectory_metrics(traj, analysis,
-                                 None if name == "open" else spectra["open"],
-                                 None if name == "open" else peaks)
+        name: trajectory_metrics(
+            traj,
+            analysis,
+            None if name == "open" else spectra["open"],
+            None if name == "open" else peaks,
+        )
         for name, traj in trajectories.items()
     }
     return ReportContext(scenario, trajectories, spectra, metrics, peaks, progress)

@@ -18,10 +18,18 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from matplotlib.figure import Figure  # noqa: E402 - after selecting the Agg backend
+from matplotlib.figure import Figure
 
-__all__ = ["Figure", "FigureBlock", "Paragraph", "Section", "Table", "render_html",
-           "render_markdown", "save_figures"]
+__all__ = [
+    "Figure",
+    "FigureBlock",
+    "Paragraph",
+    "Section",
+    "Table",
+    "render_html",
+    "render_markdown",
+    "save_figures",
+]
 
 
 @dataclass
@@ -96,8 +104,12 @@ def render_markdown(title: str, preamble: str, sections: Sequence[Section]) -> s
                     out.append("| " + " | ".join(_cell(v).replace("|", "\\|") for v in row) + " |")
                 out.append("")
             else:
-                out += [f"![{block.caption}](figures/{block.filename})", "", f"*{block.caption}*",
-                        ""]
+                out += [
+                    f"![{block.caption}](figures/{block.filename})",
+                    "",
+                    f"*{block.caption}*",
+                    "",
+                ]
     return "\n".join(out)
 
 
@@ -128,9 +140,14 @@ code { background: #f4f4f4; padding: 0 0.2em; }
 
 
 def render_html(title: str, preamble: str, sections: Sequence[Section]) -> str:
-    out = ["<!DOCTYPE html>", "<html lang='en'><head><meta charset='utf-8'>",
-           f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>",
-           f"<h1>{html.escape(title)}</h1>", f"<p>{_inline_html(preamble)}</p>", "<nav><ul>"]
+    out = [
+        "<!DOCTYPE html>",
+        "<html lang='en'><head><meta charset='utf-8'>",
+        f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+        f"<p>{_inline_html(preamble)}</p>",
+        "<nav><ul>",
+    ]
     out += [f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections]
     out.append("</ul></nav>")
     for section in sections:
@@ -142,8 +159,9 @@ def render_html(title: str, preamble: str, sections: Sequence[Section]) -> str:
                 out.append("<table>")
                 if block.caption:
                     out.append(f"<caption>{_inline_html(block.caption)}</caption>")
-                out.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in block.columns)
-                           + "</tr>")
+                out.append(
+                    "<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in block.columns) + "</tr>"
+                )
                 for row in block.rows:
                     cells = []
                     for value in row:
@@ -154,8 +172,10 @@ def render_html(title: str, preamble: str, sections: Sequence[Section]) -> str:
                 out.append("</table>")
             else:
                 data = base64.b64encode(block.png).decode("ascii")
-                out.append(f"<figure><img alt='{html.escape(block.caption)}' "
-                           f"src='data:image/png;base64,{data}'>"
-                           f"<figcaption>{_inline_html(block.caption)}</figcaption></figure>")
+                out.append(
+                    f"<figure><img alt='{html.escape(block.caption)}' "
+                    f"src='data:image/png;base64,{data}'>"
+                    f"<figcaption>{_inline_html(block.caption)}</figcaption></figure>"
+                )
     out.append("</body></html>")
     return "\n".join(out)

@@ -24,8 +24,11 @@ def _verdict(ok: bool) -> str:
 
 
 def _close(model: float | None, paper: float) -> bool:
-    return model is not None and math.isfinite(model) and abs(model - paper) <= (
-        RELATIVE_TOLERANCE * abs(paper))
+    return (
+        model is not None
+        and math.isfinite(model)
+        and abs(model - paper) <= (RELATIVE_TOLERANCE * abs(paper))
+    )
 
 
 def _fmt(value: float | None, unit: str = "", digits: int = 3) -> str:
@@ -42,72 +45,129 @@ def paper_comparison(ctx: ReportContext) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
 
     def add(claim: str, paper: str, model: str, ok: bool, reading: str) -> None:
-        rows.append({"claim": claim, "paper": paper, "model": model, "verdict": _verdict(ok),
-                     "interpretation": reading})
+        rows.append(
+            {
+                "claim": claim,
+                "paper": paper,
+                "model": model,
+                "verdict": _verdict(ok),
+                "interpretation": reading,
+            }
+        )
 
     for i, paper_hz in enumerate((16.0, 55.0)):
         if i < len(freqs):
             peak = ctx.open_loop_peaks_hz[i] if i < len(ctx.open_loop_peaks_hz) else None
-            add(f"natural frequency of mode {i + 1} (Sec. 5, Fig. 5)", f"{paper_hz:g} Hz",
-                f"{freqs[i]:.2f} Hz (PSD peak {_fmt(peak, 'Hz')})", _close(freqs[i], paper_hz),
-                "undamped AMM frequency of the model; the PSD peak is the open-loop run's, 1 Hz bins")
+            add(
+                f"natural frequency of mode {i + 1} (Sec. 5, Fig. 5)",
+                f"{paper_hz:g} Hz",
+                f"{freqs[i]:.2f} Hz (PSD peak {_fmt(peak, 'Hz')})",
+                _close(freqs[i], paper_hz),
+                "undamped AMM frequency of the model; the PSD peak is the open-loop run's "
+                "(1 Hz bins)",
+            )
     hub = open_m["hub_angle"]
-    add("open-loop steady-state hub angle", "0.014 rad", _fmt(hub["steady_state"], "rad"),
-        _close(hub["steady_state"], 0.014), "mean of θ over the last 5 % of the open-loop run")
-    add("open-loop settling time of the hub angle", "1 s", _fmt(hub["settling_time_s"], "s"),
-        _close(hub["settling_time_s"], 1.0), "2 % band around the steady state")
+    add(
+        "open-loop steady-state hub angle",
+        "0.014 rad",
+        _fmt(hub["steady_state"], "rad"),
+        _close(hub["steady_state"], 0.014),
+        "mean of θ over the last 5 % of the open-loop run",
+    )
+    add(
+        "open-loop settling time of the hub angle",
+        "1 s",
+        _fmt(hub["settling_time_s"], "s"),
+        _close(hub["settling_time_s"], 1.0),
+        "2 % band around the steady state",
+    )
     vel = open_m["hub_velocity"]
-    add("open-loop hub velocity range", "-4 to 6 rad/s",
+    add(
+        "open-loop hub velocity range",
+        "-4 to 6 rad/s",
         f"{vel['min']:.3g} to {vel['max']:.3g} rad/s",
-        _close(vel["max"] - vel["min"], 10.0), "peak-to-peak θ' of the open-loop run")
+        _close(vel["max"] - vel["min"], 10.0),
+        "peak-to-peak θ' of the open-loop run",
+    )
     tip = open_m["tip_deflection"]
-    q_ranges = ", ".join(f"q{i + 1} ±{max(abs(r['min']), abs(r['max'])):.2g}"
-                         for i, r in enumerate(open_m["modal"]))
-    add("open-loop modal displacement range", "±0.03 m",
+    q_ranges = ", ".join(
+        f"q{i + 1} ±{max(abs(r['min']), abs(r['max'])):.2g}" for i, r in enumerate(open_m["modal"])
+    )
+    add(
+        "open-loop modal displacement range",
+        "±0.03 m",
         f"w(L) {tip['min']:.3g} to {tip['max']:.3g} m ({q_ranges} m)",
         _close(max(abs(tip["min"]), abs(tip["max"])), 0.03),
-        "peak |w(L, t)|, the elastic tip deflection; q_i in metres (unit-tip modes)")
+        "peak |w(L, t)|, the elastic tip deflection; q_i in metres (unit-tip modes)",
+    )
 
     dfs = m.get("dfs")
     if dfs is not None:
         settled = dfs["tip_deflection"]["settled"]
-        add("DFS with k = 55, τ = 5 ms stabilises the loop and removes the disturbance",
-            "yes", "yes" if settled else "no (the run does not settle)", settled,
+        add(
+            "DFS with k = 55, τ = 5 ms stabilises the loop and removes the disturbance",
+            "yes",
+            "yes" if settled else "no (the run does not settle)",
+            settled,
             "the simulated sampled-data loop settles (see the DFS stability section for the "
-            "root analysis)")
+            "root analysis)",
+        )
 
     theta_peak = max(abs(hub["min"]), abs(hub["max"])) or 1.0
     for name in ctx.closed_loop:
         ss = m[name]["hub_angle"]["steady_state"]
         ok = m[name]["hub_angle"]["settled"] and abs(ss) <= 0.02 * theta_peak
-        add(f"{label(name)}: steady state at zero hub angle", "0 rad", _fmt(ss, "rad"), ok,
-            "|θ_inf| within 2 % of the open-loop peak |θ| and settled")
+        add(
+            f"{label(name)}: steady state at zero hub angle",
+            "0 rad",
+            _fmt(ss, "rad"),
+            ok,
+            "|θ_inf| within 2 % of the open-loop peak |θ| and settled",
+        )
     open_ts = tip["settling_time_s"]
     for name in ctx.closed_loop:
         ts = m[name]["tip_deflection"]["settling_time_s"]
-        add(f"{label(name)}: vibration settles within 0.25 s", "≤ 0.25 s", _fmt(ts, "s"),
+        add(
+            f"{label(name)}: vibration settles within 0.25 s",
+            "≤ 0.25 s",
+            _fmt(ts, "s"),
             ts is not None and ts <= 0.25 * (1 + RELATIVE_TOLERANCE),
-            "settling time of the tip deflection w(L, t)")
+            "settling time of the tip deflection w(L, t)",
+        )
         if open_ts is not None and ts:
-            add(f"{label(name)}: fourfold faster settling than open loop", "4x",
+            add(
+                f"{label(name)}: fourfold faster settling than open loop",
+                "4x",
                 f"{open_ts / ts:.2g}x (open loop {open_ts:.3g} s)",
-                open_ts / ts >= 4 * (1 - RELATIVE_TOLERANCE), "ratio of tip-deflection settling times")
+                open_ts / ts >= 4 * (1 - RELATIVE_TOLERANCE),
+                "ratio of tip-deflection settling times",
+            )
 
-    mean_reduction = {name: float(np.mean([r["reduction_db"] for r in m[name]["reduction_db"]]))
-                      for name in ctx.closed_loop if m[name].get("reduction_db")}
+    mean_reduction = {
+        name: float(np.mean([r["reduction_db"] for r in m[name]["reduction_db"]]))
+        for name in ctx.closed_loop
+        if m[name].get("reduction_db")
+    }
     ranking_paper = ["dfs", "pd", "lqr-paper"]
     if all(name in mean_reduction for name in ranking_paper):
         ranking_model = sorted(ranking_paper, key=lambda n: -mean_reduction[n])
-        add("ranking by vibration reduction (Fig. 9)", "DFS > PD > LQR",
+        add(
+            "ranking by vibration reduction (Fig. 9)",
+            "DFS > PD > LQR",
             " > ".join(f"{label(n)} ({mean_reduction[n]:.1f} dB)" for n in ranking_model),
             ranking_model == ranking_paper,
-            "mean over the open-loop modes of the tip-deflection PSD reduction")
+            "mean over the open-loop modes of the tip-deflection PSD reduction",
+        )
     lqr = m.get("lqr-paper")
     if lqr is not None and len(lqr.get("reduction_db", [])) >= 2:
         r1, r2 = (r["reduction_db"] for r in lqr["reduction_db"][:2])
-        add("LQR reduces the PSD at the first mode only", "mode 1 only",
-            f"mode 1: {r1:.1f} dB, mode 2: {r2:.1f} dB", r1 > 3.0 and r2 < 3.0,
-            "more than 3 dB counts as a reduction")
+        add(
+            "LQR reduces the PSD at the first mode only",
+            "mode 1 only",
+            f"mode 1: {r1:.1f} dB, mode 2: {r2:.1f} dB",
+            r1 > 3.0 and r2 < 3.0,
+            "more than 3 dB counts as a reduction",
+        )
     return rows
 
 
@@ -122,8 +182,9 @@ def paper_section(ctx: ReportContext) -> Section:
             f"{len(rows) - len(disagree)} of {len(rows)} claims agree; "
             f"**{len(disagree)} disagree**."
         ),
-        Table(["claim", "paper", "this model", "verdict", "interpretation"],
-              [[r["claim"], r["paper"], r["model"], r["verdict"], r["interpretation"]]
-               for r in rows]),
+        Table(
+            ["claim", "paper", "this model", "verdict", "interpretation"],
+            [[r["claim"], r["paper"], r["model"], r["verdict"], r["interpretation"]] for r in rows],
+        ),
     ]
     return Section("paper", "Paper vs. this model", blocks, {"paper_comparison": rows})

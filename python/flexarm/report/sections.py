@@ -17,101 +17,186 @@ __all__ = ["SECTION_BUILDERS"]
 def scenario_section(ctx: ReportContext) -> Section:
     s = ctx.scenario
     eff = s.effective()
+    beam = s.section("beam")
     d = s.section("model")["damping"]
     x0 = s.section("initial_state")
     lqr = s.section("controllers")["lqr_paper"]
     rows = [
-        ["beam", f"L = {s.section('beam')['length']} m, b x h = {s.section('beam')['width']} x "
-         f"{s.section('beam')['thickness']} m, E = {s.section('beam')['youngs_modulus']:.3g} Pa, "
-         f"ρ = {s.section('beam')['density']} kg/m³", "paper Sec. 2"],
-        ["area moment I", f"{eff['area_moment_m4']:.5g} m⁴",
-         "b h³/12; the paper prints 5.1924 × 10¹¹ m⁴, a typo for 10⁻¹¹"],
-        ["hub inertia, payload", f"I_h = {s.section('beam')['hub_inertia']} kg m², m_p = "
-         f"{s.section('beam')['payload_mass']} kg, J_p = {s.section('beam')['payload_inertia']} kg m²",
-         "paper Sec. 2 (no payload)"],
-        ["assumed modes", f"{s.n_modes} clamped-free, `{s.section('model')['normalization']}` "
-         "normalisation", "paper: 2 modes; normalisation not stated (docs/modelling-choices.md)"],
-        ["damping", f"`{d['kind']}`: α = {eff['rayleigh_alpha_per_s']:.4g} 1/s, "
-         f"β = {eff['rayleigh_beta_s']:.4g} s; modal ratios "
-         + ", ".join(f"{z:.4f}" for z in eff["damping_ratios"]),
-         "paper: Rayleigh, coefficients not stated"],
-        ["initial state", f"{x0['values']} read as `{x0['order']}` → block order "
-         f"{[float(f'{v:.3g}') for v in eff['initial_state_block_order']]}",
-         "state order " + ", ".join(eff["state_order"])],
-        ["paper's LQR gain", f"{lqr['gain']} read as `{lqr['gain_order']}`",
-         "paper Sec. 4.2"],
-        ["simulation", f"RK4, {s.rate_hz:g} Hz, {s.substeps} substep(s), {s.duration_s:g} s; "
-         f"DFS delay {eff['dfs_delay_samples']} samples", "paper Sec. 5"],
+        [
+            "beam",
+            f"L = {beam['length']} m, b x h = {beam['width']} x "
+            f"{beam['thickness']} m, E = {beam['youngs_modulus']:.3g} Pa, "
+            f"ρ = {beam['density']} kg/m³",
+            "paper Sec. 2",
+        ],
+        [
+            "area moment I",
+            f"{eff['area_moment_m4']:.5g} m⁴",
+            "b h³/12; the paper prints 5.1924 × 10¹¹ m⁴, a typo for 10⁻¹¹",
+        ],
+        [
+            "hub inertia, payload",
+            f"I_h = {beam['hub_inertia']} kg m², m_p = "
+            f"{beam['payload_mass']} kg, J_p = {beam['payload_inertia']} kg m²",
+            "paper Sec. 2 (no payload)",
+        ],
+        [
+            "assumed modes",
+            f"{s.n_modes} clamped-free, `{s.section('model')['normalization']}` normalisation",
+            "paper: 2 modes; normalisation not stated (docs/modelling-choices.md)",
+        ],
+        [
+            "damping",
+            f"`{d['kind']}`: α = {eff['rayleigh_alpha_per_s']:.4g} 1/s, "
+            f"β = {eff['rayleigh_beta_s']:.4g} s; modal ratios "
+            + ", ".join(f"{z:.4f}" for z in eff["damping_ratios"]),
+            "paper: Rayleigh, coefficients not stated",
+        ],
+        [
+            "initial state",
+            f"{x0['values']} read as `{x0['order']}` → block order "
+            f"{[float(f'{v:.3g}') for v in eff['initial_state_block_order']]}",
+            "state order " + ", ".join(eff["state_order"]),
+        ],
+        ["paper's LQR gain", f"{lqr['gain']} read as `{lqr['gain_order']}`", "paper Sec. 4.2"],
+        [
+            "simulation",
+            f"RK4, {s.rate_hz:g} Hz, {s.substeps} substep(s), {s.duration_s:g} s; "
+            f"DFS delay {eff['dfs_delay_samples']} samples",
+            "paper Sec. 5",
+        ],
     ]
     freqs = ", ".join(f"{f:.2f}" for f in eff["natural_frequencies_hz"])
-    return Section("scenario", "Scenario and modelling choices", [
-        Paragraph(f"Scenario: {s.source}. Every choice the paper leaves open is an option of the "
-                  "scenario file (`python -m flexarm scenario` prints the defaults); the reasons "
-                  "for the defaults are in docs/modelling-choices.md."),
-        Table(["item", "effective value", "source / note"], rows),
-        Paragraph(f"Natural frequencies of the model (undamped, flexible modes): {freqs} Hz."),
-    ], {"scenario": s.to_json()})
+    return Section(
+        "scenario",
+        "Scenario and modelling choices",
+        [
+            Paragraph(
+                f"Scenario: {s.source}. Every choice the paper leaves open is an option of the "
+                "scenario file (`python -m flexarm scenario` prints the defaults); the reasons "
+                "for the defaults are in docs/modelling-choices.md."
+            ),
+            Table(["item", "effective value", "source / note"], rows),
+            Paragraph(f"Natural frequencies of the model (undamped, flexible modes): {freqs} Hz."),
+        ],
+        {"scenario": s.to_json()},
+    )
 
 
 def responses_section(ctx: ReportContext) -> Section:
-    blocks: list = [Paragraph(
-        "The equivalents of the paper's Figures 5-8: for each scenario the hub angle, hub "
-        "velocity, modal displacement (tip deflection w(L, t) and the modal coordinates q_i) "
-        "and the PSD of the tip deflection, with the open-loop run in grey behind each "
-        "closed-loop run.")]
+    blocks: list = [
+        Paragraph(
+            "The equivalents of the paper's Figures 5-8: for each scenario the hub angle, hub "
+            "velocity, modal displacement (tip deflection w(L, t) and the modal coordinates q_i) "
+            "and the PSD of the tip deflection, with the open-loop run in grey behind each "
+            "closed-loop run."
+        )
+    ]
     open_traj, open_spec = ctx.trajectories["open"], ctx.spectra["open"]
     for number, name in enumerate(ctx.trajectories, start=5):
         traj = ctx.trajectories[name]
-        fig = response_figure(traj, ctx.spectra[name], open_traj, open_spec,
-                              f"Figure {number} equivalent: {label(name)} ({DESCRIPTIONS[name]})")
+        fig = response_figure(
+            traj,
+            ctx.spectra[name],
+            open_traj,
+            open_spec,
+            f"Figure {number} equivalent: {label(name)} ({DESCRIPTIONS[name]})",
+        )
         m = ctx.metrics[name]
         note = ""
         if max(abs(m["hub_angle"]["min"]), abs(m["hub_angle"]["max"])) > 1e3 * max(
-                abs(ctx.metrics["open"]["hub_angle"]["max"]), 1e-12):
+            abs(ctx.metrics["open"]["hub_angle"]["max"]), 1e-12
+        ):
             note = " **This loop is unstable on the model: the response grows without bound.**"
-        blocks.append(FigureBlock(f"fig{number}_{name}.png", fig,
-                                  f"{label(name)}: time responses and PSD.{note}"))
+        blocks.append(
+            FigureBlock(
+                f"fig{number}_{name}.png", fig, f"{label(name)}: time responses and PSD.{note}"
+            )
+        )
     return Section("responses", "Time responses and spectra (paper Figures 5-8)", blocks)
 
 
 def reduction_section(ctx: ReportContext) -> Section:
     peaks = ctx.open_loop_peaks_hz
-    reductions = {name: [r["reduction_db"] for r in ctx.metrics[name]["reduction_db"]]
-                  for name in ctx.closed_loop}
+    reductions = {
+        name: [r["reduction_db"] for r in ctx.metrics[name]["reduction_db"]]
+        for name in ctx.closed_loop
+    }
     rows = [[label(name), *[f"{v:+.1f} dB" for v in values]] for name, values in reductions.items()]
-    return Section("reduction", "Vibration reduction (paper Figure 9)", [
-        Paragraph("Reduction of the tip-deflection PSD at each open-loop modal peak, "
-                  "10 log10(P_open / P_closed) in the same frequency bin. Positive is less "
-                  "vibration than open loop."),
-        Table(["controller", *[f"mode {i + 1} ({f:.0f} Hz)" for i, f in enumerate(peaks)]], rows),
-        FigureBlock("fig9_reduction.png", reduction_bar_figure(reductions, peaks),
-                    "Figure 9 equivalent: level of vibration reduction."),
-    ], {"open_loop_peaks_hz": peaks.tolist(), "reduction_db": reductions})
+    return Section(
+        "reduction",
+        "Vibration reduction (paper Figure 9)",
+        [
+            Paragraph(
+                "Reduction of the tip-deflection PSD at each open-loop modal peak, "
+                "10 log10(P_open / P_closed) in the same frequency bin. Positive is less "
+                "vibration than open loop."
+            ),
+            Table(
+                ["controller", *[f"mode {i + 1} ({f:.0f} Hz)" for i, f in enumerate(peaks)]], rows
+            ),
+            FigureBlock(
+                "fig9_reduction.png",
+                reduction_bar_figure(reductions, peaks),
+                "Figure 9 equivalent: level of vibration reduction.",
+            ),
+        ],
+        {"open_loop_peaks_hz": peaks.tolist(), "reduction_db": reductions},
+    )
 
 
 def metrics_section(ctx: ReportContext) -> Section:
     rows = []
     for name, m in ctx.metrics.items():
-        def ts(key: str) -> str:
+
+        def ts(key: str, m: dict = m) -> str:
             v = m[key]["settling_time_s"]
             return "not settled" if v is None else f"{v:.3f}"
-        rows.append([label(name), ts("hub_angle"), ts("hub_velocity"), ts("tip_deflection"),
-                     f"{m['hub_angle']['steady_state']:.3g}",
-                     f"[{m['hub_velocity']['min']:.3g}, {m['hub_velocity']['max']:.3g}]",
-                     f"[{m['tip_deflection']['min']:.3g}, {m['tip_deflection']['max']:.3g}]",
-                     f"{m['control']['max_abs']:.3g}", f"{m['control']['rms']:.3g}",
-                     ", ".join(f"{f:g}" for f in m["psd_peaks_hz"])])
+
+        rows.append(
+            [
+                label(name),
+                ts("hub_angle"),
+                ts("hub_velocity"),
+                ts("tip_deflection"),
+                f"{m['hub_angle']['steady_state']:.3g}",
+                f"[{m['hub_velocity']['min']:.3g}, {m['hub_velocity']['max']:.3g}]",
+                f"[{m['tip_deflection']['min']:.3g}, {m['tip_deflection']['max']:.3g}]",
+                f"{m['control']['max_abs']:.3g}",
+                f"{m['control']['rms']:.3g}",
+                ", ".join(f"{f:g}" for f in m["psd_peaks_hz"]),
+            ]
+        )
     a = ctx.scenario.section("analysis")
-    return Section("metrics", "Metrics", [
-        Paragraph(f"Settling time: the last instant at which |y - y_inf| exceeds "
-                  f"{a['settling_band']:.0%} of max |y - y_inf|, with y_inf the mean over the last "
-                  f"{a['steady_window']:.0%} of the run; 'not settled' when the signal is still "
-                  f"outside the band there. PSD: Welch, Hann, {a['psd_segment_s']:g} s segments, "
-                  f"{a['psd_overlap']:.0%} overlap. All values in metrics.json."),
-        Table(["controller", "settling θ (s)", "settling θ' (s)", "settling w(L) (s)",
-               "θ_inf (rad)", "θ' range (rad/s)", "w(L) range (m)", "max |u| (N m)",
-               "rms u (N m)", "PSD peaks (Hz)"], rows),
-    ], {"controllers": ctx.metrics})
+    return Section(
+        "metrics",
+        "Metrics",
+        [
+            Paragraph(
+                f"Settling time: the last instant at which |y - y_inf| exceeds "
+                f"{a['settling_band']:.0%} of max |y - y_inf|, with y_inf the mean over the last "
+                f"{a['steady_window']:.0%} of the run; 'not settled' when the signal is still "
+                f"outside the band there. PSD: Welch, Hann, {a['psd_segment_s']:g} s segments, "
+                f"{a['psd_overlap']:.0%} overlap. All values in metrics.json."
+            ),
+            Table(
+                [
+                    "controller",
+                    "settling θ (s)",
+                    "settling θ' (s)",
+                    "settling w(L) (s)",
+                    "θ_inf (rad)",
+                    "θ' range (rad/s)",
+                    "w(L) range (m)",
+                    "max |u| (N m)",
+                    "rms u (N m)",
+                    "PSD peaks (Hz)",
+                ],
+                rows,
+            ),
+        ],
+        {"controllers": ctx.metrics},
+    )
 
 
 SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
@@ -121,4 +206,3 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     reduction_section,
     metrics_section,
 ]
-
