@@ -7,12 +7,44 @@ project(flexarm VERSION 0.1.0 LANGUAGES CXX
 option(FLEXARM_BUILD_TESTS "Build the GoogleTest unit tests" ${PROJECT_IS_TOP_LEVEL})
 option(FLEXARM_BUILD_PYTHON "Build the pybind11 module flexarm._core" OFF)
 option(FLEXARM_INSTALL "Generate install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
+option(FLEXARM_RUNTIME_EXCEPTIONS
+       "Build flexarm::runtime with exceptions (OFF: -fno-exceptions, errors go to a handler)" ON)
+option(FLEXARM_BUILD_BENCH "Build the benchmarks under bench/ as part of all" OFF)
 if(SKBUILD)
   set(FLEXARM_BUILD_PYTHON ON)
 endif()
 
 if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+endif()
+
+# SUNDIALS CVODE, the optional second plant integrator (target flexarm::cvode): on by default
+# when SUNDIALS >= 6 is found (Debian: libsundials-dev). FLEXARM_HAS_CVODE_VALUE feeds
+# flexarm/config.hpp (configured in cpp/CMakeLists.txt).
+set(_flexarm_sundials_found OFF)
+if(TARGET SUNDIALS::cvode)
+  set(_flexarm_sundials_found ON)  # provided by a parent project
+else()
+  find_package(SUNDIALS 6 CONFIG QUIET
+               COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+  if(SUNDIALS_FOUND)
+    set(_flexarm_sundials_found ON)
+  endif()
+endif()
+option(FLEXARM_WITH_CVODE "Build the SUNDIALS CVODE integrator (flexarm::cvode)"
+       ${_flexarm_sundials_found})
+if(FLEXARM_WITH_CVODE AND NOT _flexarm_sundials_found)
+  message(FATAL_ERROR "FLEXARM_WITH_CVODE is ON but SUNDIALS >= 6 (cvode, nvecserial, "
+          "sunmatrixdense, sunlinsoldense) was not found: install it (Debian: apt-get install "
+          "libsundials-dev), point SUNDIALS_DIR at its CMake package, or set "
+          "-DFLEXARM_WITH_CVODE=OFF")
+endif()
+if(FLEXARM_WITH_CVODE)
+  set(FLEXARM_HAS_CVODE_VALUE 1)
+  message(STATUS "flexarm: SUNDIALS ${SUNDIALS_VERSION} CVODE integrator enabled")
+else()
+  set(FLEXARM_HAS_CVODE_VALUE 0)
+  message(STATUS "flexarm: SUNDIALS CVODE integrator disabled")
 endif()
 
 include(cmake/FlexarmWarnings.cmake)
@@ -22,7 +54,15 @@ if(FLEXARM_BUILD_PYTHON)
   add_subdirectory(python/bindings)
 endif()
 
+if(FLEXARM_INSTALL)
+  include(cmake/FlexarmInstall.cmake)
+endif()
+
 if(FLEXARM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+
+if((PROJECT_IS_TOP_LEVEL AND NOT SKBUILD) OR FLEXARM_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()

@@ -4,6 +4,7 @@
 #include "bindings.hpp"
 #include "flexarm/model/amm_model.hpp"
 #include "flexarm/model/beam.hpp"
+#include "flexarm/model/exact_beam.hpp"
 #include "flexarm/model/mode_shapes.hpp"
 
 namespace py = pybind11;
@@ -120,6 +121,86 @@ damping : Damping
            },
            py::arg("x"), py::arg("order") = 0,
            "d^order phi_i/dx^order at the points x (m); array len(x) x n_modes.");
+
+  // Exact Euler-Bernoulli frequencies of the hub-beam-payload system (docs/fidelity.md, Sec. 1).
+  m.def(
+      "exact_beam_ratios",
+      [](const BeamParameters& beam) {
+        const ExactBeamRatios r = exact_beam_ratios(beam);
+        return py::make_tuple(r.hub, r.payload_mass, r.payload_inertia);
+      },
+      py::arg("beam"),
+      R"doc(
+The dimensionless numbers the exact eigenvalues depend on.
+
+Returns
+-------
+tuple of float
+    (I_h / (rho A L^3), m_p / (rho A L), J_p / (rho A L^3)).
+)doc");
+  m.def(
+      "exact_eigenvalues",
+      [](double hub_ratio, double payload_mass_ratio, double payload_inertia_ratio, int n) {
+        return exact_eigenvalues({hub_ratio, payload_mass_ratio, payload_inertia_ratio}, n);
+      },
+      py::arg("hub_ratio"), py::arg("payload_mass_ratio") = 0.0,
+      py::arg("payload_inertia_ratio") = 0.0, py::arg("n") = 5,
+      R"doc(
+The first n eigenvalues b_n = beta_n L of the beam on a free hub with a tip payload.
+
+Parameters
+----------
+hub_ratio : float
+    I_h / (rho A L^3), >= 0 (0: pinned-free; large: clamped-free).
+payload_mass_ratio : float
+    m_p / (rho A L), >= 0.
+payload_inertia_ratio : float
+    J_p / (rho A L^3), >= 0.
+n : int
+    Number of eigenvalues, 1..1000.
+
+Returns
+-------
+ndarray, shape (n,)
+    Ascending; the rigid-body root b = 0 is left out.
+)doc");
+  m.def("frequency_determinant",
+        [](double b, double hub_ratio, double payload_mass_ratio, double payload_inertia_ratio) {
+          return frequency_determinant(b, {hub_ratio, payload_mass_ratio, payload_inertia_ratio});
+        },
+        py::arg("b"), py::arg("hub_ratio"), py::arg("payload_mass_ratio") = 0.0,
+        py::arg("payload_inertia_ratio") = 0.0,
+        R"doc(
+The bounded frequency determinant Delta(b) (docs/fidelity.md, Eq. (1.7)); zero at b = beta_n L.
+
+Parameters
+----------
+b : float
+    beta L, > 0.
+hub_ratio, payload_mass_ratio, payload_inertia_ratio : float
+    As for :func:`exact_eigenvalues`.
+
+Returns
+-------
+float
+)doc");
+  m.def("exact_frequencies", &exact_natural_frequencies, py::arg("beam"), py::arg("n"),
+        R"doc(
+Exact natural frequencies of the flexible modes of the Euler-Bernoulli beam on a hub free to
+rotate, with the tip payload: omega_n = (b_n / L)^2 sqrt(E I / (rho A)).
+
+Parameters
+----------
+beam : BeamParameters
+n : int
+    Number of frequencies, 1..1000.
+
+Returns
+-------
+ndarray, shape (n,)
+    rad/s, ascending (the rigid-body mode at 0 is left out, as in
+    ``AmmModel.natural_frequencies``).
+)doc");
 }
 
 }  // namespace flexarm::python

@@ -2,6 +2,7 @@
 
 #include "bindings.hpp"
 #include "flexarm/config.hpp"
+#include "flexarm/control/riccati.hpp"
 #include "flexarm/core/error.hpp"
 
 namespace py = pybind11;
@@ -25,7 +26,29 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
+  // The Riccati solver's errors, subclasses of the two above. Registered after them, so this
+  // translator is tried first.
+  static py::object not_stabilizable =
+      py::module_::import("flexarm.exceptions").attr("NotStabilizableError");
+  static py::object not_detectable =
+      py::module_::import("flexarm.exceptions").attr("NotDetectableError");
+  static py::object no_solution =
+      py::module_::import("flexarm.exceptions").attr("NoStabilizingSolutionError");
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const flexarm::NotStabilizable& e) {
+      PyErr_SetString(not_stabilizable.ptr(), e.what());
+    } catch (const flexarm::NotDetectable& e) {
+      PyErr_SetString(not_detectable.ptr(), e.what());
+    } catch (const flexarm::NoStabilizingSolution& e) {
+      PyErr_SetString(no_solution.ptr(), e.what());
+    }
+  });
+
   flexarm::python::bind_model(m);
   flexarm::python::bind_control(m);
   flexarm::python::bind_sim(m);
+  flexarm::python::bind_riccati(m);
+  flexarm::python::bind_analysis(m);
 }

@@ -13,12 +13,26 @@ from flexarm._core import (
     StateFeedbackController,
     clamped_free_eigenvalue,
     delay_in_samples,
+    exact_eigenvalues,
+    exact_frequencies,
+    rk4_stability,
 )
 from flexarm.exceptions import (
     FlexarmError,
     InvalidParameterError,
+    NoStabilizingSolutionError,
+    NotDetectableError,
+    NotStabilizableError,
     NumericalError,
     ScenarioError,
+)
+from flexarm.lqr import CareResult, care, lqr  # the function lqr shadows the module name
+from flexarm.stability import (
+    DelayStability,
+    StabilityChart,
+    delay_stability,
+    quasipolynomial_stability,
+    stability_chart,
 )
 
 __version__: str = _core.__version__
@@ -28,16 +42,30 @@ __all__ = [
     "HAS_CVODE",
     "AmmModel",
     "BeamParameters",
+    "CareResult",
     "Damping",
+    "DelayStability",
     "DelayedFeedbackController",
     "FlexarmError",
     "InvalidParameterError",
+    "NoStabilizingSolutionError",
+    "NotDetectableError",
+    "NotStabilizableError",
     "NumericalError",
     "OpenLoop",
     "PdController",
     "ScenarioError",
+    "StabilityChart",
     "StateFeedbackController",
     "__version__",
+    "care",
     "clamped_free_eigenvalue",
     "delay_in_samples",
+    "delay_stability",
+    "exact_eigenvalues",
+    "exact_frequencies",
+    "lqr",
+    "quasipolynomial_stability",
+    "rk4_stability",
+    "stability_chart",
 ]

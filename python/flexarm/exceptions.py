@@ -7,7 +7,15 @@ raises :class:`NumericalError`.
 
 from __future__ import annotations
 
-__all__ = ["FlexarmError", "InvalidParameterError", "NumericalError", "ScenarioError"]
+__all__ = [
+    "FlexarmError",
+    "InvalidParameterError",
+    "NoStabilizingSolutionError",
+    "NotDetectableError",
+    "NotStabilizableError",
+    "NumericalError",
+    "ScenarioError",
+]
 
 
 class FlexarmError(Exception):
@@ -24,3 +32,16 @@ class ScenarioError(InvalidParameterError):
 
 class NumericalError(FlexarmError, RuntimeError):
     """A computation failed numerically (e.g. a simulation diverged)."""
+
+
+class NotStabilizableError(InvalidParameterError):
+    """(A, B) has an uncontrollable eigenvalue with Re >= 0 (PBH test); the message names it."""
+
+
+class NotDetectableError(InvalidParameterError):
+    """(Q, A) has a mode on the imaginary axis that the cost does not see; the message names it."""
+
+
+class NoStabilizingSolutionError(NumericalError):
+    """The Riccati equation has no stabilising solution that can be trusted (Hamiltonian
+    eigenvalues on the imaginary axis, or a singular U11)."""

@@ -8,13 +8,16 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from flexarm.cli import modes, report, scenario, simulate
+from flexarm.cli import modes, report, scenario, simulate, stability, sweep, verify
 
 COMMANDS: dict[str, ModuleType] = {
     "modes": modes,
     "simulate": simulate,
+    "stability": stability,
+    "sweep": sweep,
     "report": report,
     "scenario": scenario,
+    "verify": verify,
 }
 
 __all__ = ["COMMANDS"]

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from flexarm import _core
 from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
 
 HELP = "natural frequencies (Hz) of the AMM model and its M, K, D matrices"
@@ -14,6 +15,12 @@ HELP = "natural frequencies (Hz) of the AMM model and its M, K, D matrices"
 
 def populate_parser(parser: argparse.ArgumentParser) -> None:
     add_scenario_arguments(parser)
+    parser.add_argument(
+        "--exact",
+        action="store_true",
+        help="also the exact Euler-Bernoulli frequencies of the hub-beam-payload system and the "
+        "AMM's relative errors (docs/fidelity.md)",
+    )
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
@@ -29,6 +36,11 @@ def run(args: argparse.Namespace) -> int:
         "D": model.damping,
         "scenario": scenario.to_json(),
     }
+    exact = None
+    if args.exact:
+        exact = np.asarray(_core.exact_frequencies(model.beam, model.n_modes)) / (2 * math.pi)
+        result["exact_frequencies_hz"] = exact
+        result["relative_errors"] = (freqs - exact) / exact
     if args.json:
         emit_json(result)
         return 0
@@ -36,9 +48,18 @@ def run(args: argparse.Namespace) -> int:
         f"AMM model: {model.n_modes} clamped-free modes, {model.normalization} normalisation, "
         f"Rayleigh alpha = {model.rayleigh_alpha:.4g} 1/s, beta = {model.rayleigh_beta:.4g} s"
     )
-    print(f"{'mode':>4} {'frequency (Hz)':>15} {'(rad/s)':>10} {'damping ratio':>14}")
+    exact_head = f" {'exact (Hz)':>12} {'AMM error':>10}" if exact is not None else ""
+    print(f"{'mode':>4} {'frequency (Hz)':>15} {'(rad/s)':>10} {'damping ratio':>14}{exact_head}")
     for i, (f, z) in enumerate(zip(freqs, model.damping_ratios, strict=True), start=1):
-        print(f"{i:>4} {f:>15.4f} {2 * math.pi * f:>10.2f} {z:>14.4f}")
+        row = f"{i:>4} {f:>15.4f} {2 * math.pi * f:>10.2f} {z:>14.4f}"
+        if exact is not None:
+            row += f" {exact[i - 1]:>12.4f} {(f - exact[i - 1]) / exact[i - 1]:>+10.2e}"
+        print(row)
+    if exact is not None:
+        print(
+            "exact: Euler-Bernoulli beam on the free hub with the tip payload; the AMM "
+            "(Rayleigh-Ritz) converges to it from above as modes are added"
+        )
     with np.printoptions(precision=6, suppress=False, linewidth=100):
         for name, matrix in (
             ("M (kg m^2, kg m, kg)", model.mass),

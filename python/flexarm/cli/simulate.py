@@ -25,6 +25,14 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, metavar="S", help="simulated time, s")
     parser.add_argument("--rate", type=float, metavar="HZ", help="control rate, Hz")
     parser.add_argument("--substeps", type=int, metavar="N", help="RK4 steps per period")
+    parser.add_argument(
+        "--integrator",
+        choices=["rk4", "cvode"],
+        help="plant integrator (simulation.integrator); cvode needs flexarm built with SUNDIALS",
+    )
+    parser.add_argument("--rtol", type=float, metavar="R", help="CVODE relative tolerance")
+    parser.add_argument("--atol", type=float, metavar="A", help="CVODE absolute tolerance")
+    parser.add_argument("--method", choices=["bdf", "adams"], help="CVODE method")
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     parser.add_argument(
         "--csv",
@@ -47,6 +55,10 @@ def run(args: argparse.Namespace) -> int:
             "simulation.duration_s": args.duration,
             "simulation.rate_hz": args.rate,
             "simulation.substeps": args.substeps,
+            "simulation.integrator": args.integrator,
+            "simulation.cvode_rtol": args.rtol,
+            "simulation.cvode_atol": args.atol,
+            "simulation.cvode_method": args.method,
         },
     )
     analysis = scenario.section("analysis")
@@ -75,6 +87,13 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"{scenario.duration_s:g} s at {scenario.rate_hz:g} Hz, {scenario.n_modes} modes, "
         f"x0 (block order) = {scenario.initial_state.tolist()}"
+    )
+    sim = scenario.section("simulation")
+    print(
+        f"  plant integrator: RK4, {scenario.substeps} step(s) per period"
+        if scenario.integrator == "rk4"
+        else f"  plant integrator: CVODE {sim['cvode_method'].upper()}, rtol "
+        f"{sim['cvode_rtol']:g}, atol {sim['cvode_atol']:g}, restarted every period"
     )
     for key, label, unit in (
         ("hub_angle", "hub angle", "rad"),

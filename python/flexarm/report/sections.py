@@ -7,8 +7,10 @@ from collections.abc import Callable
 
 from flexarm.report.context import ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
+from flexarm.report.fidelity import convergence_section, verification_section
 from flexarm.report.figures import label, reduction_bar_figure, response_figure
 from flexarm.report.paper import paper_section
+from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS
 
 __all__ = ["SECTION_BUILDERS"]
@@ -61,7 +63,13 @@ def scenario_section(ctx: ReportContext) -> Section:
         ["paper's LQR gain", f"{lqr['gain']} read as `{lqr['gain_order']}`", "paper Sec. 4.2"],
         [
             "simulation",
-            f"RK4, {s.rate_hz:g} Hz, {s.substeps} substep(s), {s.duration_s:g} s; "
+            (
+                f"RK4, {s.substeps} step(s) per period"
+                if s.integrator == "rk4"
+                else f"CVODE ({s.section('simulation')['cvode_method']}, rtol "
+                f"{s.section('simulation')['cvode_rtol']:g})"
+            )
+            + f", control at {s.rate_hz:g} Hz, {s.duration_s:g} s; "
             f"DFS delay {eff['dfs_delay_samples']} samples",
             "paper Sec. 5",
         ],
@@ -205,4 +213,7 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     responses_section,
     reduction_section,
     metrics_section,
+    stability_section,
+    convergence_section,
+    verification_section,
 ]
