@@ -22,14 +22,16 @@ int delay_in_samples(double tau_s, double rate_hz) {
   return static_cast<int>(whole);
 }
 
-DelayLine::DelayLine(int delay_samples) {
-  detail::require(delay_samples >= 1, "delay (samples)", "an integer >= 1", delay_samples);
-  buffer_.assign(static_cast<std::size_t>(delay_samples), 0.0);
+namespace {
+
+runtime::DelayLine<runtime::Dynamic> checked_line(int delay_samples) {
+  const runtime::Status status = runtime::DelayLine<runtime::Dynamic>::check(delay_samples);
+  if (!status.ok()) throw InvalidArgument(status.message);
+  return runtime::DelayLine<runtime::Dynamic>(delay_samples);
 }
 
-void DelayLine::reset(double value) noexcept {
-  std::fill(buffer_.begin(), buffer_.end(), value);
-  head_ = 0;
-}
+}  // namespace
+
+DelayLine::DelayLine(int delay_samples) : line_(checked_line(delay_samples)) {}
 
 }  // namespace flexarm

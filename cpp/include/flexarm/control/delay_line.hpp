@@ -2,7 +2,7 @@
 /// @file
 /// A fixed-capacity delay line of scalar samples: the memory of the delayed-feedback law.
 
-#include <vector>
+#include "flexarm/runtime/delay_line.hpp"
 
 namespace flexarm {
 
@@ -13,28 +13,24 @@ namespace flexarm {
 int delay_in_samples(double tau_s, double rate_hz);
 
 /// Ring buffer returning the sample pushed `delay` pushes ago. All storage is allocated in
-/// the constructor; push() and reset() allocate nothing and cannot fail.
+/// the constructor; push() and reset() allocate nothing and cannot fail. The ring is
+/// runtime::DelayLine<runtime::Dynamic> (runtime/delay_line.hpp; a fixed-capacity one for
+/// firmware is there too); this class always throws on bad input.
 class DelayLine {
  public:
   /// @param delay_samples d >= 1. @throws InvalidArgument otherwise.
   explicit DelayLine(int delay_samples);
 
-  int delay() const noexcept { return static_cast<int>(buffer_.size()); }
+  int delay() const noexcept { return line_.delay(); }
 
   /// Fills the pre-history: y(t) = value for every t < 0.
-  void reset(double value) noexcept;
+  void reset(double value) noexcept { line_.reset(value); }
 
   /// Stores y(t_k) and returns y(t_{k-d}).
-  double push(double value) noexcept {
-    const double out = buffer_[head_];
-    buffer_[head_] = value;
-    head_ = (head_ + 1 == buffer_.size()) ? 0 : head_ + 1;
-    return out;
-  }
+  double push(double value) noexcept { return line_.push(value); }
 
  private:
-  std::vector<double> buffer_;
-  std::size_t head_ = 0;
+  runtime::DelayLine<runtime::Dynamic> line_;
 };
 
 }  // namespace flexarm

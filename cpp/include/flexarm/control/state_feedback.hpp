@@ -4,25 +4,27 @@
 
 #include <Eigen/Core>
 
+#include "flexarm/runtime/state_feedback.hpp"
+
 namespace flexarm {
 
 /// u = -K x with a fixed gain row, e.g. an LQR gain. The state ordering is the model's
-/// (AmmModel: [theta, q, theta', q']).
+/// (AmmModel: [theta, q, theta', q']). The law is runtime::StateFeedback<runtime::Dynamic>
+/// (runtime/state_feedback.hpp; fixed-size ones for firmware are there too); this class always
+/// throws on bad input.
 class StateFeedbackController {
  public:
   /// @param gain K, length n_states, finite. @throws InvalidArgument otherwise.
   explicit StateFeedbackController(const Eigen::Ref<const Eigen::VectorXd>& gain);
 
-  const Eigen::VectorXd& gain() const noexcept { return gain_; }
+  const Eigen::VectorXd& gain() const noexcept { return law_.gain(); }
 
   void reset() noexcept {}
   /// Torque in N m. x must have gain().size() entries (checked in debug builds only).
-  double step(const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept {
-    return -gain_.dot(x);
-  }
+  double step(const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept { return law_.step(x); }
 
  private:
-  Eigen::VectorXd gain_;
+  runtime::StateFeedback<runtime::Dynamic> law_;
 };
 
 }  // namespace flexarm

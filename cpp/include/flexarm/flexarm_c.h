@@ -1,0 +1,123 @@
+/* flexarm's C interface (C99): the runtime controllers and plant step for firmware written in
+ * C, and two host-side design helpers. docs/embedded.md, Sec. 5.
+ *
+ * Conventions
+ *  - Objects are opaque handles, created by flexarm_<kind>_create(..., &handle), which returns
+ *    a flexarm_status and writes the handle only on success, and freed by
+ *    flexarm_<kind>_destroy(handle) (null is allowed). create allocates once; step and reset
+ *    allocate nothing, take no locks and cannot fail.
+ *  - Every function that can fail returns a flexarm_status; FLEXARM_OK is 0. After a failure
+ *    flexarm_last_error_message() says what was wrong, what was expected and what was given.
+ *    No C++ exception crosses this interface.
+ *  - A step or reset on a null handle is a no-op that returns 0 N m (there is nothing to
+ *    report in the loop; the create call already reported why the handle is null).
+ *  - Units are SI: rad, rad/s, m, N m; matrices are column-major arrays.
+ *  - Link flexarm::c (CMake: find_package(flexarm CONFIG REQUIRED); the C++ standard library
+ *    is linked for you).
+ */
+#ifndef FLEXARM_FLEXARM_C_H
+#define FLEXARM_FLEXARM_C_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Result of a call that can fail. Codes 1-4 are those of flexarm::runtime::Error. */
+typedef enum flexarm_status {
+  FLEXARM_OK = 0,
+  FLEXARM_ERROR_NULL_POINTER = 1,     /**< a required pointer argument was null */
+  FLEXARM_ERROR_NOT_FINITE = 2,       /**< a gain, matrix entry or step is NaN or infinite */
+  FLEXARM_ERROR_OUT_OF_RANGE = 3,     /**< e.g. a delay < 1, a zero DFS gain */
+  FLEXARM_ERROR_SIZE_MISMATCH = 4,    /**< a gain vector or matrix of the wrong size */
+  FLEXARM_ERROR_OUT_OF_MEMORY = 5,    /**< create could not allocate */
+  FLEXARM_ERROR_INVALID_ARGUMENT = 6, /**< other bad input to a design helper */
+  FLEXARM_ERROR_NUMERICAL = 7,        /**< a design computation failed (e.g. no LQR solution) */
+  FLEXARM_ERROR_INTERNAL = 8          /**< an unexpected failure inside flexarm (a bug) */
+} flexarm_status;
+
+/** Short name of a status, e.g. "size mismatch". Never null. */
+const char* flexarm_status_name(flexarm_status status);
+/** Message of the last failed call on this thread ("" if none yet); a successful call does
+ *  not clear it. Valid until the next failed call on this thread. */
+const char* flexarm_last_error_message(void);
+/** The library version, e.g. "0.1.0". */
+const char* flexarm_version(void);
+
+/* ---- PD: u = -(kp theta + kd theta') (paper Sec. 4.3) ------------------------------------ */
+typedef struct flexarm_pd flexarm_pd;
+/** kp (N m/rad), kd (N m s/rad) finite. */
+flexarm_status flexarm_pd_create(double kp, double kd, flexarm_pd** out);
+/** Torque (N m) from theta (rad) and theta' (rad/s). */
+double flexarm_pd_step(const flexarm_pd* controller, double theta, double theta_dot);
+void flexarm_pd_reset(flexarm_pd* controller);
+void flexarm_pd_destroy(flexarm_pd* controller);
+
+/* ---- DFS: u_k = -k (y_k - y_{k-d}) (paper Eq. (8)) --------------------------------------- */
+typedef struct flexarm_dfs flexarm_dfs;
+/** k (N m/rad) finite and non-zero; delay_samples d >= 1 (tau = d / rate). */
+flexarm_status flexarm_dfs_create(double k, int delay_samples, flexarm_dfs** out);
+/** Torque (N m) from the measured y_k (rad, the hub angle). */
+double flexarm_dfs_step(flexarm_dfs* controller, double y);
+/** Restarts with the pre-history y(t) = y0 for t < 0. */
+void flexarm_dfs_reset(flexarm_dfs* controller, double y0);
+void flexarm_dfs_destroy(flexarm_dfs* controller);
+
+/* ---- State feedback / LQR step: u = -K x (paper Eq. (17)) -------------------------------- */
+typedef struct flexarm_state_feedback flexarm_state_feedback;
+/** gain K: n_states finite doubles, copied. */
+flexarm_status flexarm_state_feedback_create(const double* gain, size_t n_states,
+                                             flexarm_state_feedback** out);
+/** Torque (N m) from the measured state x (n_states doubles, the model's order
+ *  [theta, q_1..q_n, theta', q_1'..q_n']). */
+double flexarm_state_feedback_step(const flexarm_state_feedback* controller, const double* x);
+void flexarm_state_feedback_reset(flexarm_state_feedback* controller);
+void flexarm_state_feedback_destroy(flexarm_state_feedback* controller);
+
+/* ---- Plant step for hardware-in-the-loop: x+ = P x + G u (docs/theory.md, Eq. (5.1)) ------ */
+typedef struct flexarm_plant flexarm_plant;
+/** P: n_states x n_states column-major, G: n_states; finite; copied. */
+flexarm_status flexarm_plant_create(const double* P, const double* G, size_t n_states,
+                                    flexarm_plant** out);
+/** The map of `substeps` RK4 steps of size h (s) on x' = A x + b u, u held (A column-major
+ *  n_states x n_states, b n_states). Design-side (allocates, O(substeps n^3)). */
+flexarm_status flexarm_plant_create_rk4(const double* A, const double* b, size_t n_states, double h,
+                                        int substeps, flexarm_plant** out);
+/** x <- P x + G u, in place (n_states doubles). */
+void flexarm_plant_step(flexarm_plant* plant, double* x, double u);
+size_t flexarm_plant_size(const flexarm_plant* plant);
+void flexarm_plant_destroy(flexarm_plant* plant);
+
+/* ---- Design helpers (host side: they allocate and may take milliseconds) ----------------- */
+/** Beam, hub and payload, SI units (flexarm::BeamParameters). */
+typedef struct flexarm_beam {
+  double length;          /**< L, m */
+  double width;           /**< b, m */
+  double thickness;       /**< h, m */
+  double youngs_modulus;  /**< E, N/m^2 */
+  double density;         /**< rho, kg/m^3 */
+  double hub_inertia;     /**< I_h, kg m^2 */
+  double payload_mass;    /**< m_p, kg */
+  double payload_inertia; /**< J_p, kg m^2 */
+} flexarm_beam;
+
+/** The paper's arm (Sec. 2): the defaults of flexarm::BeamParameters. */
+flexarm_beam flexarm_beam_paper(void);
+
+/** State space of the AMM model with n_modes unit-tip clamped-free modes and stiffness-
+ *  proportional damping giving flexible mode 1 the damping ratio zeta1 (the defaults of
+ *  flexarm::AmmOptions): A (n_states x n_states, column-major) and b (n_states), with
+ *  n_states = 2 (n_modes + 1), which must equal the size the caller passes. */
+flexarm_status flexarm_amm_state_space(const flexarm_beam* beam, int n_modes, double zeta1,
+                                       double* A, double* b, size_t n_states);
+
+/** LQR gain K (n_states) for x' = A x + b u, cost x^T Q x + r u^2 (flexarm::solve_care). */
+flexarm_status flexarm_lqr_gain(const double* A, const double* b, const double* Q, double r,
+                                size_t n_states, double* K);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* FLEXARM_FLEXARM_C_H */

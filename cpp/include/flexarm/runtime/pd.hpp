@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// Collocated PD feedback on hub angle and hub velocity (paper Sec. 4.3), runtime form.
+
+#include <cmath>
+
+#include "flexarm/runtime/error.hpp"
+
+namespace flexarm::runtime {
+
+/// u = -(kp theta + kd theta'), regulating the hub to theta = 0. Two doubles; step() is
+/// noexcept, allocates nothing and cannot fail.
+class Pd {
+ public:
+  /// Checks the gains without side effects: NotFinite unless both are finite.
+  static Status check(double kp, double kd) noexcept {
+    if (!std::isfinite(kp))
+      return detail::make_status(Error::NotFinite, "pd.kp must be finite, got %.6g", kp);
+    if (!std::isfinite(kd))
+      return detail::make_status(Error::NotFinite, "pd.kd must be finite, got %.6g", kd);
+    return Status{};
+  }
+
+  /// @param kp N m/rad, @param kd N m s/rad, finite. Bad input: see error.hpp (the safe
+  /// state has both gains 0).
+  Pd(double kp, double kd) {
+    const Status status = check(kp, kd);
+    if (status.ok()) {
+      kp_ = kp;
+      kd_ = kd;
+    } else {
+      valid_ = false;
+      detail::raise(status);
+    }
+  }
+
+  bool valid() const noexcept { return valid_; }
+  double kp() const noexcept { return kp_; }
+  double kd() const noexcept { return kd_; }
+
+  void reset() noexcept {}
+  /// Torque in N m from theta (rad) and theta' (rad/s).
+  double step(double theta, double theta_dot) const noexcept {
+    return -(kp_ * theta + kd_ * theta_dot);
+  }
+
+ private:
+  double kp_ = 0.0, kd_ = 0.0;
+  bool valid_ = true;
+};
+
+}  // namespace flexarm::runtime
