@@ -1,0 +1,141 @@
+#include "flexarm/analysis/sampled_delay_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "detail/delay_internal.hpp"
+#include "detail/linalg.hpp"
+#include "detail/prepared_loop.hpp"
+#include "flexarm/core/error.hpp"
+
+namespace flexarm {
+
+namespace {
+
+// Eigenvector of L for the persistent z = 1: [v; (h^T v) 1_d] for v in null(A_P - b h^T)
+// (the continuous equilibrium x = v is kept exactly by the exact discretisation).
+Eigen::MatrixXd persistent_vectors(const DelayLoop& loop, const Eigen::MatrixXd& null, int d) {
+  const int n = loop.size();
+  Eigen::MatrixXd V(n + d, null.cols());
+  for (Eigen::Index j = 0; j < null.cols(); ++j) {
+    V.block(0, j, n, 1) = null.col(j);
+    V.block(n, j, d, 1).setConstant(loop.h.dot(null.col(j)));
+  }
+  return V;
+}
+
+}  // namespace
+
+namespace detail {
+
+double sampled_radius(const DelayLoop& loop, const ZohDiscretization& zoh,
+                      const Eigen::MatrixXd& null, int d, Eigen::VectorXcd* eigenvalues) {
+  const Eigen::MatrixXd L = lifted_loop_matrix(loop, zoh, d);
+  const Eigen::MatrixXd Ld = detail::deflate(L, persistent_vectors(loop, null, d), nullptr);
+  const Eigen::VectorXcd ev = detail::eigenvalues(Ld, "the lifted sampled loop");
+  if (eigenvalues) {
+    std::vector<std::complex<double>> v(ev.data(), ev.data() + ev.size());
+    std::sort(v.begin(), v.end(), [](auto a, auto c) {
+      return std::abs(a) != std::abs(c) ? std::abs(a) > std::abs(c) : a.imag() > c.imag();
+    });
+    *eigenvalues = Eigen::Map<Eigen::VectorXcd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+  return ev.size() > 0 ? ev.cwiseAbs().maxCoeff() : 0.0;
+}
+
+}  // namespace detail
+
+ZohDiscretization zoh_discretize(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                 const Eigen::Ref<const Eigen::VectorXd>& b, double period) {
+  detail::require_positive("period T (s)", period);
+  const Eigen::Index n = A.rows();
+  if (n < 1 || A.cols() != n || b.size() != n) {
+    throw InvalidArgument("zoh_discretize needs a square A and b of the same size, got A " +
+                          std::to_string(A.rows()) + " x " + std::to_string(A.cols()) + ", b " +
+                          std::to_string(b.size()));
+  }
+  if (!A.allFinite() || !b.allFinite()) throw InvalidArgument("A and b must be finite");
+  // Eq. (D13): exp([A b; 0 0] T) = [Phi Gamma; 0 1].
+  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  aug.topLeftCorner(n, n) = A * period;
+  aug.topRightCorner(n, 1) = b * period;
+  const Eigen::MatrixXd E = aug.exp();
+  if (!E.allFinite()) {
+    throw NumericalError("the matrix exponential of the plant over T = " +
+                         detail::format_number(period) + " s is not finite");
+  }
+  ZohDiscretization z;
+  z.Phi = E.topLeftCorner(n, n);
+  z.Gamma = E.topRightCorner(n, 1);
+  z.period = period;
+  return z;
+}
+
+Eigen::MatrixXd lifted_loop_matrix(const DelayLoop& loop, const ZohDiscretization& zoh, int d) {
+  validate(loop);
+  detail::require(d >= 1, "delay (samples) d", "an integer >= 1", d);
+  const int n = loop.size();
+  if (zoh.Phi.rows() != n || zoh.Gamma.size() != n) {
+    throw InvalidArgument("the discretisation has size " + std::to_string(zoh.Phi.rows()) +
+                          ", the loop " + std::to_string(n));
+  }
+  // Eq. (D14): z = [x_k; w_{k-1}..w_{k-d}], u_k = -f^T x_k - w_{k-d}, w_k = h^T x_k.
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n + d, n + d);
+  L.topLeftCorner(n, n) = zoh.Phi - zoh.Gamma * loop.f.transpose();
+  L.block(0, n + d - 1, n, 1) = -zoh.Gamma;
+  L.block(n, 0, 1, n) = loop.h.transpose();
+  for (int i = 1; i < d; ++i) L(n + i, n + i - 1) = 1.0;
+  return L;
+}
+
+double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& zoh, int d) {
+  const detail::PreparedLoop p = detail::prepare(loop);
+  return detail::sampled_radius(loop, zoh, p.persistent_original, d, nullptr);
+}
+
+SampledLoopResult analyze_sampled_loop(const DelayLoop& loop, int delay_samples,
+                                       const SampledOptions& options) {
+  detail::require_positive("rate_hz", options.rate_hz);
+  detail::require(delay_samples >= 1, "delay (samples) d", "an integer >= 1", delay_samples);
+  detail::require(options.max_delay_samples >= 0 && options.max_delay_samples <= 5000,
+                  "max_delay_samples", "an integer in [0, 5000] (0: automatic)",
+                  options.max_delay_samples);
+  const detail::PreparedLoop p = detail::prepare(loop);
+  const ZohDiscretization zoh = zoh_discretize(loop.A, loop.b, 1.0 / options.rate_hz);
+  SampledLoopResult r;
+  r.rate_hz = options.rate_hz;
+  r.delay_samples = delay_samples;
+  r.persistent_unit_roots = static_cast<int>(p.persistent_original.cols());
+  r.spectral_radius =
+      detail::sampled_radius(loop, zoh, p.persistent_original, delay_samples, &r.eigenvalues);
+  r.stable = r.spectral_radius < 1.0;
+
+  int limit = options.max_delay_samples;
+  if (limit == 0) {
+    double tau1 = 0.0;
+    const CrossingAnalysis ca = detail::crossings(p, detail::coefficients(p), {});
+    for (const auto& e : ca.events) {
+      if (e.direction > 0) {
+        tau1 = e.tau;
+        break;
+      }
+    }
+    const double guess = tau1 > 0.0 ? 4.0 * options.rate_hz * tau1 + 10.0 : 0.1 * options.rate_hz;
+    limit =
+        static_cast<int>(std::min(1000.0, std::max<double>(delay_samples + 1, std::ceil(guess))));
+  }
+  for (int d = 1; d <= limit; ++d) {
+    const double rho = d == delay_samples
+                           ? r.spectral_radius
+                           : detail::sampled_radius(loop, zoh, p.persistent_original, d, nullptr);
+    r.radius_by_delay.push_back(rho);
+    if (rho >= 1.0) break;
+    r.max_stable_delay_samples = d;
+  }
+  r.max_stable_is_lower_bound = r.max_stable_delay_samples == limit;
+  return r;
+}
+
+}  // namespace flexarm

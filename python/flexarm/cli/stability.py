@@ -1,0 +1,173 @@
+"""``flexarm stability``: the DFS loop's stability as a function of the delay."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
+from flexarm.stability import DelayStability, delay_stability
+
+HELP = (
+    "DFS stability against the delay: crossing frequencies, critical delays, stable "
+    "intervals, rightmost roots and the sampled loop"
+)
+
+_DIRECTION = {1: "destabilising", -1: "stabilising", 0: "touching"}
+
+
+def populate_parser(parser: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(parser)
+    parser.add_argument(
+        "--k", type=float, metavar="K", help="DFS gain, N m/rad (controllers.dfs.k)"
+    )
+    parser.add_argument("--tau", type=float, metavar="S", help="delay, s (controllers.dfs.tau_s)")
+    parser.add_argument(
+        "--rate", type=float, metavar="HZ", help="sampling rate of the sampled loop, Hz"
+    )
+    parser.add_argument(
+        "--tau-max",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="list critical delays at least up to this delay, s",
+    )
+    parser.add_argument("--roots", type=int, default=6, metavar="N", help="rightmost roots shown")
+    parser.add_argument("--no-sampled", action="store_true", help="skip the sampled-loop analysis")
+    parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def _ms(t: float) -> str:
+    return "inf" if not math.isfinite(t) else f"{t * 1e3:.5g}"
+
+
+def _intervals(r: DelayStability) -> str:
+    if not r.stable_intervals_s:
+        return "none (unstable for every delay)"
+    return ", ".join(f"({_ms(lo)}, {_ms(hi)}) ms" for lo, hi in r.stable_intervals_s)
+
+
+def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
+    k, tau = r.law["k"], r.tau_s
+    print(
+        f"DFS loop u = -k (theta(t) - theta(t - tau)), k = {k:g} N m/rad, on the AMM model "
+        f"with {n_modes} modes ({n_states} states)"
+    )
+    z = r.zero_root
+    if z.persistent:
+        text = (
+            "root at s = 0: stays for every tau (the free hub: the plant integrates twice and "
+            "DFS has no proportional action at DC, so the hub can rest at any angle); it is "
+            "left out of every count below."
+        )
+        if z.multiplicity_at_zero_delay == 2:
+            where = "left" if z.departure_speed < 0 else "right"
+            text += (
+                f" At tau = 0 it is double (u = 0); the second root leaves it with "
+                f"ds/dtau = {z.departure_speed:.5g} 1/s^2, into the {where} half-plane."
+            )
+        if z.crossing_delay_s is not None:
+            text += (
+                f" A real root passes through s = 0 at tau = {_ms(z.crossing_delay_s)} ms "
+                f"({_DIRECTION[z.crossing_direction]})."
+            )
+        print(text)
+    print(
+        f"right-half-plane roots: {r.unstable_at_zero_delay} at tau = 0, "
+        f"{r.unstable_just_after_zero} just after"
+    )
+    print("\ncrossing frequencies (|P(jw)| = |Q(jw)|, paper Eq. (13)-(15))")
+    print(
+        f"  {'omega (rad/s)':>13} {'f (Hz)':>9} {'beta (rad)':>10}  {'direction':<13}  "
+        "critical delays tau_k (ms)"
+    )
+    for c in r.crossings:
+        shown = ", ".join(_ms(t) for t in c.delays_s[:5])
+        more = (
+            f", ... ({len(c.delays_s)} up to {_ms(r.horizon_s)} ms)" if len(c.delays_s) > 5 else ""
+        )
+        print(
+            f"  {c.omega_rad_s:>13.6g} {c.frequency_hz:>9.5g} {c.beta_rad:>10.5f}  "
+            f"{_DIRECTION[c.direction]:<13}  {shown}{more}"
+        )
+    if not r.crossings:
+        print("  none: the number of unstable roots does not change with the delay")
+    print("\ncritical delays in order")
+    print(
+        f"  {'tau (ms)':>10} {'omega (rad/s)':>13} {'direction':<13} {'unstable roots after':>20}"
+    )
+    for t, w, d, n in r.events[:12]:
+        print(f"  {_ms(t):>10} {w:>13.6g} {_DIRECTION[d]:<13} {n:>20}")
+    if len(r.events) > 12:
+        print(f"  ... {len(r.events) - 12} more up to {_ms(r.horizon_s)} ms")
+    print(f"\nstable delay intervals: {_intervals(r)}")
+    if tau is None:
+        return
+    verdict = "STABLE" if r.stable else "UNSTABLE"
+    check = "agrees" if r.stable == r.stable_by_roots else "DISAGREES"
+    print(
+        f"at tau = {_ms(tau)} ms: {verdict} by the crossing analysis; spectral abscissa "
+        f"{r.spectral_abscissa:.6g} 1/s from the roots ({check})"
+    )
+    print(
+        f"\nrightmost roots at tau = {_ms(tau)} ms (Chebyshev collocation of the generator, "
+        f"M = {r.nodes}, refined by Newton on Delta; conjugates implied)"
+    )
+    print(
+        f"  {'Re s (1/s)':>14} {'Im s (rad/s)':>14} {'f (Hz)':>9} {'residual':>9} "
+        f"{'|Newton - colloc.|':>18}"
+    )
+    for root in r.rightmost_roots:
+        flag = "" if root.converged else "  (Newton did not converge)"
+        print(
+            f"  {root.s.real:>14.7g} {root.s.imag:>14.7g} {root.s.imag / (2 * math.pi):>9.4g} "
+            f"{root.residual:>9.1e} {abs(root.s - root.spectral):>18.1e}{flag}"
+        )
+    s = r.sampled
+    if s is None:
+        return
+    print(
+        f"\nsampled loop (zero-order hold at {s.rate_hz:g} Hz, delay {s.delay_samples} samples, "
+        "exact discretisation; the persistent z = 1 left out)"
+    )
+    print(f"  spectral radius {s.spectral_radius:.8f}: {'stable' if s.stable else 'UNSTABLE'}")
+    bound = " (at least: the scan stopped)" if s.max_stable_is_lower_bound else ""
+    print(
+        f"  largest stable delay: {s.max_stable_delay_samples} samples = "
+        f"{_ms(s.max_stable_delay_s)} ms{bound}"
+    )
+    first = r.first_critical_delay_s
+    if first is not None:
+        print(f"  continuous loop: first destabilising critical delay {_ms(first)} ms")
+    print(f"  {'|z|':>10} {'z':>26} {'ln(z) fs (1/s)':>28}")
+    for zz, ss in list(zip(s.eigenvalues, s.equivalent_roots, strict=True))[:6]:
+        print(
+            f"  {abs(zz):>10.6f} {zz.real:>12.6f}{zz.imag:+12.6f}j "
+            f"{ss.real:>13.5g}{ss.imag:+13.5g}j"
+        )
+
+
+def run(args: argparse.Namespace) -> int:
+    scenario = scenario_from_args(args, **{"simulation.rate_hz": args.rate})
+    dfs = scenario.section("controllers")["dfs"]
+    k = dfs["k"] if args.k is None else args.k
+    tau = dfs["tau_s"] if args.tau is None else args.tau
+    model = scenario.model
+    r = delay_stability(
+        model,
+        k=k,
+        tau=tau,
+        rate_hz=scenario.rate_hz,
+        sampled=not args.no_sampled,
+        tau_max=args.tau_max,
+        roots=args.roots,
+    )
+    if args.json:
+        out: dict[str, Any] = r.to_dict()
+        out["n_modes"] = model.n_modes
+        out["scenario"] = scenario.to_json()
+        emit_json(out)
+        return 0
+    print_report(r, model.n_modes, model.n_states)
+    return 0
