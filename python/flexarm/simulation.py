@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -10,9 +10,21 @@ import numpy as np
 
 from flexarm import _core
 from flexarm.config import Scenario, state_names
-from flexarm.exceptions import ScenarioError
+from flexarm.exceptions import (
+    FlexarmError,
+    InvalidParameterError,
+    NumericalError,
+    ScenarioError,
+)
 
-__all__ = ["CONTROLLERS", "Trajectory", "make_controller", "register_controller", "run"]
+__all__ = [
+    "CONTROLLERS",
+    "Trajectory",
+    "make_controller",
+    "register_controller",
+    "run",
+    "run_many",
+]
 
 ControllerFactory = Callable[[Scenario], Any]
 
@@ -123,15 +135,55 @@ class Trajectory:
         return names, table
 
 
+def _options(scenario: Scenario) -> dict[str, Any]:
+    sim = scenario.section("simulation")
+    return {
+        "rate_hz": scenario.rate_hz,
+        "duration_s": scenario.duration_s,
+        "substeps": scenario.substeps,
+        "integrator": scenario.integrator,
+        "rtol": sim["cvode_rtol"],
+        "atol": sim["cvode_atol"],
+        "method": sim["cvode_method"],
+    }
+
+
+def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajectory]:
+    """Simulate several controllers on the scenario in one C++ batch (all cores).
+
+    Raises the error of the first run that failed, naming its controller."""
+    items = [
+        (scenario.model, make_controller(scenario, name), scenario.initial_state)
+        for name in controllers
+    ]
+    result = _core.simulate_batch(items, states=True, **_options(scenario))
+    for name, error, kind in zip(controllers, result["errors"], result["error_kinds"], strict=True):
+        if kind == "numerical":
+            raise NumericalError(f"{name}: {error}")
+        if kind == "invalid":
+            raise InvalidParameterError(f"{name}: {error}")
+        if kind is not None:
+            raise FlexarmError(f"{name}: {error}")
+    return {
+        name: Trajectory(
+            name,
+            scenario.n_modes,
+            result["time"],
+            result["states"][i],
+            result["control"][i],
+            result["outputs"][i],
+        )
+        for i, name in enumerate(controllers)
+    }
+
+
 def run(scenario: Scenario, controller: str) -> Trajectory:
     """Simulate ``controller`` on the scenario's model from its initial state."""
     result = _core.simulate(
         scenario.model,
         make_controller(scenario, controller),
         scenario.initial_state,
-        rate_hz=scenario.rate_hz,
-        duration_s=scenario.duration_s,
-        substeps=scenario.substeps,
+        **_options(scenario),
     )
     return Trajectory(
         controller,

@@ -6,6 +6,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "flexarm/core/error.hpp"
+#include "flexarm/sim/rk4.hpp"
 
 namespace {
 
@@ -35,6 +36,32 @@ TEST(Simulate, OpenLoopIsTheRk4PolynomialMapAtEverySample) {
     x = step * x;
   }
   EXPECT_LT(worst, 1e-12 * scale);
+}
+
+TEST(Simulate, StepMapLoopEqualsStageByStageRk4ToRounding) {
+  // The loop runs on the precomputed map x+ = P x + G u; a loop of Rk4Stepper::step() calls
+  // with the same controller must give the same trajectory up to rounding.
+  for (int n_modes : {2, 5, 12}) {  // fixed-size (6, 12 states) and dynamic (26 states) paths
+    const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{n_modes});
+    const int nx = m.n_states();
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nx);
+    x0(1) = 1e-3;
+    x0(2) = 2e-4;
+    const int substeps = n_modes > 2 ? 8 : 1;
+    const auto r = flexarm::simulate(m, flexarm::PdController(1.2, 0.8), x0,
+                                     {1000.0, 0.3, substeps});
+    flexarm::Rk4Stepper rk4(m.state_space().A, m.state_space().B.col(0));
+    Eigen::VectorXd x = x0;
+    double worst = 0.0, worst_u = 0.0;
+    for (Eigen::Index k = 0; k < r.time.size(); ++k) {
+      const double u = -(1.2 * x(0) + 0.8 * x(m.hub_velocity_index()));
+      worst = std::max(worst, (r.states.row(k).transpose() - x).cwiseAbs().maxCoeff());
+      worst_u = std::max(worst_u, std::abs(r.control(k) - u));
+      for (int s = 0; s < substeps; ++s) rk4.step(x, u, 1e-3 / substeps);
+    }
+    EXPECT_LT(worst, 1e-12 * r.states.cwiseAbs().maxCoeff()) << "n_modes = " << n_modes;
+    EXPECT_LT(worst_u, 1e-12 * r.control.cwiseAbs().maxCoeff()) << "n_modes = " << n_modes;
+  }
 }
 
 TEST(Simulate, OpenLoopIsCloseToTheExactSolutionAsRk4Predicts) {
@@ -109,6 +136,38 @@ TEST(Simulate, DivergenceStopsWithTheTimeAndTheController) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("t = "), std::string::npos) << msg;
     EXPECT_NE(msg.find("'pd'"), std::string::npos) << msg;
+  }
+}
+
+TEST(Simulate, DivergenceNamesTheFirstNonFiniteSample) {
+  // A loop written here on the RK4 polynomial map (the same arithmetic as the library's, not
+  // its code) finds the first sample whose state is not finite; the error must name that time,
+  // whether it falls between the library loop's periodic checks or not. (A stage-by-stage loop
+  // overflows a few samples earlier: its stages A x grow past the largest double first.)
+  const AmmModel m = model();
+  const Eigen::MatrixXd Z = m.state_space().A * 1e-3;
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(6, 6);
+  const Eigen::MatrixXd R = I + Z * (I / 2 + Z * (I / 6 + Z / 24));
+  const Eigen::MatrixXd P = I + Z * R;
+  const Eigen::VectorXd G = 1e-3 * R * m.state_space().B.col(0);
+  for (double kp : {-1e4, -2.2e4, -5e4}) {
+    const flexarm::PdController pd(kp, 0.0);
+    Eigen::VectorXd x = paper_x0();
+    int first = -1;
+    for (int k = 0; k <= 5000 && first < 0; ++k) {
+      const double u = pd.step(x(0), x(3));
+      if (!x.allFinite() || !std::isfinite(u)) first = k;  // the state, or the torque from it
+      x = P * x + G * u;
+    }
+    ASSERT_GT(first, 0);
+    try {
+      flexarm::simulate(m, pd, paper_x0(), {1000.0, 5.0, 1});
+      FAIL() << "a diverging run returned";
+    } catch (const flexarm::NumericalError& e) {
+      const std::string msg = e.what();
+      const double t = std::stod(msg.substr(msg.find("t = ") + 4));
+      EXPECT_NEAR(t, first * 1e-3, 1e-9) << msg << " (kp = " << kp << ", first = " << first << ")";
+    }
   }
 }
 

@@ -1,10 +1,13 @@
 #include "flexarm/sim/simulate.hpp"
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "flexarm/core/error.hpp"
-#include "flexarm/sim/rk4.hpp"
+#include "flexarm/sim/cvode_integrator.hpp"
+#include "flexarm/sim/step_map.hpp"
+#include "flexarm/sim/rk4_stability.hpp"
 
 namespace flexarm {
 
@@ -37,10 +40,155 @@ const char* controller_name(const Controller& controller) noexcept {
                     controller);
 }
 
-SimulationResult simulate(const AmmModel& model, const Controller& controller,
-                          const Eigen::Ref<const Eigen::VectorXd>& x0,
-                          const SimulationOptions& options) {
+namespace {
+
+/// Throws the NumericalError of a run whose state became non-finite at sample `k`.
+[[noreturn]] void throw_diverged(Eigen::Index k, double period, const Controller& controller) {
+  throw NumericalError("the state (or the control computed from it) became non-finite at t = " +
+                       detail::format_number(static_cast<double>(k) * period) +
+                       " s under controller '" + controller_name(controller) +
+                       "'; the loop is unstable or the step is too large (try more "
+                       "substeps or a higher rate)");
+}
+
+/// The sampled-data loop on the precomputed step map x+ = P x + G u (docs/theory.md,
+/// Eq. (5.1)), with N states fixed at compile time where possible so that the inner loop is a
+/// small fixed-size matrix-vector product. Writes row k of states/outputs and u_k for
+/// k = 0..n_steps; returns the first sample whose state is not finite, or -1.
+template <int N, class Control>
+Eigen::Index run_step_map(const StepMap& map, const Eigen::MatrixXd& C,
+                          const Eigen::Ref<const Eigen::VectorXd>& x0, Control&& control,
+                          Eigen::Index n_steps, const detail::TrajectoryView& out) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  const Eigen::Index n = x0.size();
+  const Eigen::Matrix<double, N, N> P = map.P;
+  const Vector G = map.G;
+  const Eigen::Matrix<double, kNumOutputs, N> Cn = C;
+  Vector x = x0;
+  Vector next(n);
+  // A non-finite state stays non-finite under the linear map, so a check every 64 steps and
+  // at the end finds every divergence; the exact first sample is searched only then.
+  constexpr Eigen::Index kCheckEvery = 64;
+  Eigen::Index written = n_steps;
+  bool diverged = false;
+  for (Eigen::Index k = 0;; ++k) {
+    const double u = control(x);
+    Eigen::Map<Vector>(out.states + k * n, n) = x;
+    Eigen::Map<Eigen::Matrix<double, kNumOutputs, 1>>(out.outputs + k * kNumOutputs) = Cn * x;
+    out.control[k] = u;
+    if (k == n_steps) {
+      diverged = !x.allFinite() || !std::isfinite(u);
+      break;
+    }
+    next.noalias() = P * x;
+    x = next + G * u;
+    if (k % kCheckEvery == 0 && !x.allFinite()) {
+      written = k;
+      diverged = true;
+      break;
+    }
+  }
+  if (!diverged) return -1;
+  for (Eigen::Index k = 0; k <= written; ++k) {
+    if (!Eigen::Map<const Eigen::VectorXd>(out.states + k * n, n).allFinite() ||
+        !std::isfinite(out.control[k])) {
+      return k;
+    }
+  }
+  return written + 1;  // the state after the last written sample
+}
+
+template <int N>
+Eigen::Index dispatch_controller(const StepMap& map, const AmmModel& model, Controller& active,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                 Eigen::Index n_steps, const detail::TrajectoryView& out) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  const int theta = AmmModel::hub_angle_index();
+  const int theta_dot = model.hub_velocity_index();
+  const Eigen::MatrixXd& C = model.state_space().C;
+  return std::visit(
+      Overloaded{
+          [&](OpenLoop&) {
+            return run_step_map<N>(map, C, x0, [](const Vector&) { return 0.0; }, n_steps, out);
+          },
+          [&](PdController& c) {
+            return run_step_map<N>(
+                map, C, x0, [&](const Vector& x) { return c.step(x(theta), x(theta_dot)); },
+                n_steps, out);
+          },
+          [&](DelayedFeedbackController& c) {
+            return run_step_map<N>(map, C, x0, [&](const Vector& x) { return c.step(x(theta)); },
+                                   n_steps, out);
+          },
+          [&](StateFeedbackController& c) {
+            const Eigen::Matrix<double, N, 1> K = c.gain();
+            return run_step_map<N>(map, C, x0, [&](const Vector& x) { return -K.dot(x); },
+                                   n_steps, out);
+          }},
+      active);
+}
+
+/// Fixed sizes for 1..10 modes (4..22 states); anything else runs with dynamic sizes.
+Eigen::Index run_rk4(const StepMap& map, const AmmModel& model, Controller& active,
+                     const Eigen::Ref<const Eigen::VectorXd>& x0, Eigen::Index n_steps,
+                     const detail::TrajectoryView& out) {
+  switch (model.n_states()) {
+    case 4: return dispatch_controller<4>(map, model, active, x0, n_steps, out);
+    case 6: return dispatch_controller<6>(map, model, active, x0, n_steps, out);
+    case 8: return dispatch_controller<8>(map, model, active, x0, n_steps, out);
+    case 10: return dispatch_controller<10>(map, model, active, x0, n_steps, out);
+    case 12: return dispatch_controller<12>(map, model, active, x0, n_steps, out);
+    case 14: return dispatch_controller<14>(map, model, active, x0, n_steps, out);
+    case 16: return dispatch_controller<16>(map, model, active, x0, n_steps, out);
+    case 18: return dispatch_controller<18>(map, model, active, x0, n_steps, out);
+    case 20: return dispatch_controller<20>(map, model, active, x0, n_steps, out);
+    case 22: return dispatch_controller<22>(map, model, active, x0, n_steps, out);
+    default: return dispatch_controller<Eigen::Dynamic>(map, model, active, x0, n_steps, out);
+  }
+}
+
+/// CVODE between control instants (docs/fidelity.md, Sec. 3).
+Eigen::Index run_cvode(CvodeStepper& cvode, const AmmModel& model, Controller& active,
+                       const Eigen::Ref<const Eigen::VectorXd>& x0, Eigen::Index n_steps,
+                       double period, const detail::TrajectoryView& out) {
+  const int theta = AmmModel::hub_angle_index();
+  const int theta_dot = model.hub_velocity_index();
+  const Eigen::MatrixXd& C = model.state_space().C;
+  const Eigen::Index n = x0.size();
+  auto control = [&](const Eigen::VectorXd& x) {
+    return std::visit(
+        Overloaded{[](OpenLoop&) { return 0.0; },
+                   [&](PdController& c) { return c.step(x(theta), x(theta_dot)); },
+                   [&](DelayedFeedbackController& c) { return c.step(x(theta)); },
+                   [&](StateFeedbackController& c) { return c.step(x); }},
+        active);
+  };
+  Eigen::VectorXd x = x0;
+  for (Eigen::Index k = 0;; ++k) {
+    const double u = control(x);
+    Eigen::Map<Eigen::VectorXd>(out.states + k * n, n) = x;
+    Eigen::Map<Eigen::VectorXd>(out.outputs + k * kNumOutputs, kNumOutputs) = C * x;
+    out.control[k] = u;
+    if (!x.allFinite() || !std::isfinite(u)) return k;
+    if (k == n_steps) break;
+    cvode.advance(x, u, period);
+  }
+  return -1;
+}
+
+}  // namespace
+
+namespace detail {
+
+Eigen::Index sample_count(const SimulationOptions& options) {
   validate(options);
+  return static_cast<Eigen::Index>(std::llround(options.duration_s * options.rate_hz)) + 1;
+}
+
+void simulate_into(const AmmModel& model, const Controller& controller,
+                   const Eigen::Ref<const Eigen::VectorXd>& x0, const SimulationOptions& options,
+                   const TrajectoryView& out) {
+  const Eigen::Index n_steps = sample_count(options) - 1;
   const int nx = model.n_states();
   if (x0.size() != nx) {
     throw InvalidArgument("x0 must have n_states = " + std::to_string(nx) + " entries, got " +
@@ -53,49 +201,43 @@ SimulationResult simulate(const AmmModel& model, const Controller& controller,
                             " entries, got " + std::to_string(sf->gain().size()));
     }
   }
-
-  const auto n_steps = static_cast<Eigen::Index>(std::llround(options.duration_s * options.rate_hz));
   const double period = 1.0 / options.rate_hz;
-  const double h = period / options.substeps;
   const StateSpace& ss = model.state_space();
-  const int theta = AmmModel::hub_angle_index();
-  const int theta_dot = model.hub_velocity_index();
+
+  std::optional<CvodeStepper> cvode;  // throws here, at set-up, if CVODE is not built
+  std::optional<StepMap> map;
+  if (options.integrator == Integrator::Cvode) {
+    cvode.emplace(ss.A, ss.B.col(0), options.cvode);
+  } else {
+    require_rk4_stable(ss.A, options.rate_hz, options.substeps);
+    map = rk4_step_map(ss.A, ss.B.col(0), period / options.substeps, options.substeps);
+  }
 
   Controller active = controller;
-  std::visit(Overloaded{[&](DelayedFeedbackController& c) { c.reset(x0(theta)); },
+  std::visit(Overloaded{[&](DelayedFeedbackController& c) { c.reset(x0(AmmModel::hub_angle_index())); },
                         [](auto& c) { c.reset(); }},
              active);
-  auto control = [&](const Eigen::VectorXd& x) {
-    return std::visit(
-        Overloaded{[](OpenLoop&) { return 0.0; },
-                   [&](PdController& c) { return c.step(x(theta), x(theta_dot)); },
-                   [&](DelayedFeedbackController& c) { return c.step(x(theta)); },
-                   [&](StateFeedbackController& c) { return c.step(x); }},
-        active);
-  };
+  const Eigen::Index bad = cvode ? run_cvode(*cvode, model, active, x0, n_steps, period, out)
+                                 : run_rk4(*map, model, active, x0, n_steps, out);
+  if (bad >= 0) throw_diverged(bad, period, controller);
+}
 
+}  // namespace detail
+
+SimulationResult simulate(const AmmModel& model, const Controller& controller,
+                          const Eigen::Ref<const Eigen::VectorXd>& x0,
+                          const SimulationOptions& options) {
+  const Eigen::Index samples = detail::sample_count(options);
   SimulationResult result;
-  result.time.resize(n_steps + 1);
-  result.states.resize(n_steps + 1, nx);
-  result.control.resize(n_steps + 1);
-  Rk4Stepper rk4(ss.A, ss.B.col(0));
-  Eigen::VectorXd x = x0;
-  for (Eigen::Index k = 0;; ++k) {
-    const double u = control(x);
-    result.time(k) = static_cast<double>(k) * period;
-    result.states.row(k) = x.transpose();
-    result.control(k) = u;
-    if (k == n_steps) break;
-    for (int s = 0; s < options.substeps; ++s) rk4.step(x, u, h);
-    if (!x.allFinite() || !std::isfinite(u)) {
-      throw NumericalError("the state became non-finite at t = " +
-                           detail::format_number(static_cast<double>(k + 1) * period) +
-                           " s under controller '" + controller_name(controller) +
-                           "'; the loop is unstable or the step is too large (try more "
-                           "substeps or a higher rate)");
-    }
+  result.time.resize(samples);
+  for (Eigen::Index k = 0; k < samples; ++k) {
+    result.time(k) = static_cast<double>(k) / options.rate_hz;
   }
-  result.outputs = result.states * ss.C.transpose();
+  result.states.resize(samples, model.n_states());
+  result.control.resize(samples);
+  result.outputs.resize(samples, kNumOutputs);
+  detail::simulate_into(model, controller, x0, options,
+                        {result.states.data(), result.control.data(), result.outputs.data()});
   return result;
 }
 

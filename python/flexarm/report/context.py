@@ -10,7 +10,7 @@ import numpy as np
 
 from flexarm.analysis import Spectrum, psd, psd_peaks, trajectory_metrics
 from flexarm.config import Scenario
-from flexarm.simulation import Trajectory, run
+from flexarm.simulation import Trajectory, run_many
 
 __all__ = ["PAPER_CONTROLLERS", "ReportContext", "build_context"]
 
@@ -39,11 +39,10 @@ def build_context(
 ) -> ReportContext:
     """Simulate each controller and compute its spectrum and metrics."""
     analysis = scenario.section("analysis")
-    trajectories: dict[str, Trajectory] = {}
     spectra: dict[str, Spectrum] = {}
+    progress(f"  simulating {', '.join(controllers)} (one C++ batch)")
+    trajectories = run_many(scenario, controllers)
     for name in controllers:
-        progress(f"  simulating {name}")
-        trajectories[name] = run(scenario, name)
         spectra[name] = psd(
             trajectories[name].tip_deflection,
             scenario.rate_hz,

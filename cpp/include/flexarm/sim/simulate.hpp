@@ -12,6 +12,7 @@
 #include "flexarm/control/pd_controller.hpp"
 #include "flexarm/control/state_feedback.hpp"
 #include "flexarm/model/amm_model.hpp"
+#include "flexarm/sim/integrator.hpp"
 
 namespace flexarm {
 
@@ -31,6 +32,11 @@ struct SimulationOptions {
   double rate_hz = 1000.0;  ///< control (sampling) rate, Hz
   double duration_s = 2.0;  ///< simulated time, s; duration * rate is rounded to whole samples
   int substeps = 1;         ///< RK4 plant steps per control period, >= 1
+  /// Plant integrator: RK4 (refused beyond its stability limit, see rk4_stability.hpp) or
+  /// CVODE (needs FLEXARM_HAS_CVODE; re-initialised at every control instant, so the held
+  /// control is integrated exactly; docs/fidelity.md, Sec. 3).
+  Integrator integrator = Integrator::Rk4;
+  CvodeOptions cvode{};     ///< used when integrator == Integrator::Cvode
 };
 
 using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -44,10 +50,34 @@ struct SimulationResult {
 };
 
 /// Runs the loop from x0. The controller is copied and reset (DFS pre-history y = theta(0)).
-/// @throws InvalidArgument for a bad option or an x0 of the wrong size or not finite.
-/// @throws NumericalError if the state becomes non-finite, naming the time and controller.
+/// @throws InvalidArgument for a bad option or an x0 of the wrong size or not finite; for RK4
+/// with a step beyond its stability limit on the plant's fastest mode (the message says which
+/// substeps or rate would be stable); for CVODE when flexarm was built without it.
+/// @throws NumericalError if the state becomes non-finite, naming the time and controller, or
+/// if CVODE fails.
 SimulationResult simulate(const AmmModel& model, const Controller& controller,
                           const Eigen::Ref<const Eigen::VectorXd>& x0,
                           const SimulationOptions& options);
+
+namespace detail {
+
+/// Row-major destination of one run: states (samples x n_states), control (samples),
+/// outputs (samples x kNumOutputs).
+struct TrajectoryView {
+  double* states;
+  double* control;
+  double* outputs;
+};
+
+/// N + 1 samples of a run with these options. @throws InvalidArgument for bad options.
+Eigen::Index sample_count(const SimulationOptions& options);
+
+/// simulate() into caller-owned storage (used by simulate() and simulate_batch()); the same
+/// checks and errors.
+void simulate_into(const AmmModel& model, const Controller& controller,
+                   const Eigen::Ref<const Eigen::VectorXd>& x0, const SimulationOptions& options,
+                   const TrajectoryView& out);
+
+}  // namespace detail
 
 }  // namespace flexarm

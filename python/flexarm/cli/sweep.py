@@ -1,0 +1,84 @@
+"""``flexarm sweep``: a parameter grid from a sweep file, run as one C++ batch."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from typing import IO, Any
+
+from flexarm.cli.common import atomic_write, emit_json
+
+HELP = "simulate every point of a parameter grid ([sweep] table) and write its metrics"
+
+
+def populate_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--scenario",
+        required=True,
+        metavar="FILE.toml",
+        help="scenario file with a [sweep] table (see docs/performance.md)",
+    )
+    parser.add_argument("--csv", metavar="FILE", help="write one row per point (on success)")
+    parser.add_argument("--json", action="store_true", help="all rows as JSON on stdout")
+    parser.add_argument("--threads", type=int, default=0, help="worker threads (0: all cores)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+
+
+def _bar(done: int, total: int, start: float) -> None:
+    width = 30
+    filled = width * done // max(total, 1)
+    rate = done / max(time.perf_counter() - start, 1e-9)
+    sys.stderr.write(
+        f"\rsweep [{'#' * filled}{'.' * (width - filled)}] {done}/{total} points ({rate:,.0f}/s)"
+    )
+    if done >= total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def run(args: argparse.Namespace) -> int:
+    from flexarm.sweep import columns, load_sweep, run_sweep
+
+    spec = load_sweep(args.scenario)
+    start = time.perf_counter()
+    progress = (lambda d, t: None) if args.quiet else (lambda d, t: _bar(d, t, start))
+    rows = run_sweep(spec, progress, threads=args.threads)
+    header = columns(rows, spec)
+    if args.csv:
+
+        def write(stream: IO[str]) -> None:
+            writer = csv.DictWriter(stream, fieldnames=header, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(rows)
+
+        atomic_write(args.csv, write)
+    failed = sum(r["error"] is not None for r in rows)
+    if args.json:
+        emit_json(
+            {
+                "controller": spec.controller,
+                "grid": spec.grid,
+                "scenario": spec.base.to_json(),
+                "points": rows,
+            }
+        )
+    else:
+        print(
+            f"{len(rows)} points ({failed} failed) of controller {spec.controller} in "
+            f"{time.perf_counter() - start:.2f} s"
+            + (f"; written to {args.csv}" if args.csv else "")
+        )
+        best: dict[str, Any] | None = min(
+            (r for r in rows if r["error"] is None and r["tip_deflection_settling_time_s"]),
+            key=lambda r: r["tip_deflection_settling_time_s"],
+            default=None,
+        )
+        if best is not None:
+            params = ", ".join(f"{k} = {best[k]:g}" for k in spec.grid)
+            print(
+                f"fastest tip-deflection settling: {best['tip_deflection_settling_time_s']:.3f} s"
+                f" at {params}"
+            )
+    return 0

@@ -1,0 +1,238 @@
+"""Parameter sweeps: a grid of scenario overrides, simulated in one C++ batch on all cores,
+with the metrics of every point computed on the stacked trajectories at once.
+
+A sweep file is a scenario file with a [sweep] table::
+
+    [sweep]
+    controller = "dfs"
+    [sweep.grid]
+    "controllers.dfs.k" = [10.0, 30.0, 55.0]
+    "controllers.dfs.tau_s" = { start = 0.001, stop = 0.01, num = 10 }
+
+Every combination of the grid's values is one point (here 3 x 10 = 30).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flexarm import _core
+from flexarm.analysis.metrics import settling_batch
+from flexarm.analysis.psd import Spectrum, psd, psd_peaks, reduction_db
+from flexarm.config import Scenario, read_toml, scenario_from_mapping
+from flexarm.exceptions import FlexarmError, ScenarioError
+from flexarm.simulation import CONTROLLERS, make_controller
+
+__all__ = ["SweepSpec", "load_sweep", "run_sweep"]
+
+#: Points simulated per C++ batch: bounds the memory of the stacked trajectories.
+CHUNK = 2000
+
+METRIC_COLUMNS = (
+    "hub_angle_settling_time_s",
+    "hub_angle_steady_state",
+    "tip_deflection_settling_time_s",
+    "tip_deflection_peak_abs",
+    "control_max_abs",
+    "control_rms",
+)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    base: Scenario
+    controller: str
+    grid: dict[str, list[float]]
+
+    @property
+    def size(self) -> int:
+        return math.prod(len(v) for v in self.grid.values())
+
+    def points(self) -> Iterator[dict[str, float]]:
+        keys = list(self.grid)
+        for values in itertools.product(*(self.grid[k] for k in keys)):
+            yield dict(zip(keys, values, strict=True))
+
+
+#: Tables a sweep may vary. The [simulation] and [analysis] tables are common to the whole
+#: batch (one time base, one set of metric definitions), so the grid cannot vary them.
+SWEEPABLE = ("beam", "model", "initial_state", "controllers")
+
+
+def _is_number(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _grid_values(key: str, value: Any) -> list[float]:
+    if key.split(".")[0] not in SWEEPABLE:
+        raise ScenarioError(
+            f"sweep.grid cannot vary '{key}': only keys of {', '.join(SWEEPABLE)} (the "
+            "simulation and analysis settings are common to the whole sweep)"
+        )
+    if isinstance(value, list) and value and all(_is_number(v) for v in value):
+        return list(value)
+    if isinstance(value, Mapping) and set(value) == {"start", "stop", "num"}:
+        num = value["num"]
+        if not isinstance(num, int) or isinstance(num, bool) or num < 1:
+            raise ScenarioError(f"sweep.grid.{key}.num must be an integer >= 1, got {num!r}")
+        for end in ("start", "stop"):
+            if not _is_number(value[end]) or not math.isfinite(value[end]):
+                raise ScenarioError(
+                    f"sweep.grid.{key}.{end} must be a finite number, got {value[end]!r}"
+                )
+        return [float(v) for v in np.linspace(value["start"], value["stop"], num)]
+    raise ScenarioError(
+        f"sweep.grid.{key} must be a non-empty list of numbers or a table "
+        f"{{start, stop, num}}, got {value!r}"
+    )
+
+
+def load_sweep(path: str | Path) -> SweepSpec:
+    """Read a sweep file. @raises ScenarioError naming the bad key."""
+    data = read_toml(path)
+    sweep = data.pop("sweep", None)
+    if not isinstance(sweep, Mapping):
+        raise ScenarioError(f"sweep file {path} needs a [sweep] table")
+    unknown = set(sweep) - {"controller", "grid"}
+    if unknown:
+        raise ScenarioError(f"unknown key 'sweep.{sorted(unknown)[0]}' (allowed: controller, grid)")
+    controller = sweep.get("controller")
+    if controller not in CONTROLLERS:
+        raise ScenarioError(
+            f"sweep.controller must be one of {', '.join(CONTROLLERS)}; got {controller!r}"
+        )
+    grid_table = sweep.get("grid")
+    if not isinstance(grid_table, Mapping) or not grid_table:
+        raise ScenarioError("sweep.grid must be a table with at least one parameter")
+    base = scenario_from_mapping(data, str(path))
+    grid = {key: _grid_values(key, value) for key, value in grid_table.items()}
+    base.with_overrides({key: values[0] for key, values in grid.items()})  # keys and types
+    return SweepSpec(base, controller, grid)
+
+
+def _open_loop_peaks(scenario: Scenario, spectra: dict[str, tuple[Spectrum, np.ndarray]]) -> Any:
+    key = repr([scenario.data["beam"], scenario.data["model"], scenario.data["initial_state"]])
+    return key, spectra.get(key)
+
+
+def run_sweep(
+    spec: SweepSpec,
+    progress: Callable[[int, int], None] = lambda done, total: None,
+    threads: int = 0,
+) -> list[dict[str, Any]]:
+    """Simulate every grid point; one row (dict) per point with its parameters, the metrics
+    of METRIC_COLUMNS, reduction_db_mode<i> at the open-loop modal peaks and ``error`` (None,
+    or why the point could not be run)."""
+    sim = spec.base.section("simulation")
+    analysis = spec.base.section("analysis")
+    rows: list[dict[str, Any]] = []
+    points = spec.points()
+    done = 0
+    open_loop: dict[str, tuple[Spectrum, np.ndarray]] = {}
+    while True:
+        chunk = list(itertools.islice(points, CHUNK))
+        if not chunk:
+            break
+        items: list[tuple[Any, Any, np.ndarray]] = []
+        index: list[int | None] = []
+        scenarios: list[Scenario | None] = []
+        chunk_rows = []
+        for point in chunk:
+            row: dict[str, Any] = dict(point)
+            row["error"] = None
+            try:
+                scenario = spec.base.with_overrides(point)
+                items.append(
+                    (
+                        scenario.model,
+                        make_controller(scenario, spec.controller),
+                        scenario.initial_state,
+                    )
+                )
+                index.append(len(items) - 1)
+                scenarios.append(scenario)
+            except (FlexarmError, ValueError) as err:
+                row["error"] = str(err)
+                index.append(None)
+                scenarios.append(None)
+            chunk_rows.append(row)
+        # open-loop references, one per distinct model and initial state
+        pending: dict[str, int] = {}
+        for scenario in scenarios:
+            if scenario is None:
+                continue
+            key, known = _open_loop_peaks(scenario, open_loop)
+            if known is None and key not in pending:
+                items.append((scenario.model, _core.OpenLoop(), scenario.initial_state))
+                pending[key] = len(items) - 1
+        result = _core.simulate_batch(
+            items,
+            rate_hz=spec.base.rate_hz,
+            duration_s=spec.base.duration_s,
+            substeps=spec.base.substeps,
+            integrator=sim["integrator"],
+            rtol=sim["cvode_rtol"],
+            atol=sim["cvode_atol"],
+            method=sim["cvode_method"],
+            threads=threads,
+        )
+        t, outputs, control, errors = (
+            result["time"],
+            result["outputs"],
+            result["control"],
+            result["errors"],
+        )
+        # failed rows are NaN; give Welch zeros there (their metrics are not written)
+        spectra = psd(
+            np.nan_to_num(outputs[:, :, 2]),
+            spec.base.rate_hz,
+            analysis["psd_segment_s"],
+            analysis["psd_overlap"],
+        )
+        freq, density = spectra.frequency, spectra.density
+        for key, i in pending.items():
+            ref = Spectrum(freq, density[i])
+            n_modes = len(items[i][2]) // 2 - 1
+            open_loop[key] = (ref, psd_peaks(ref, max_peaks=n_modes))
+        band, window = analysis["settling_band"], analysis["steady_window"]
+        theta_ts, theta_ss, _ = settling_batch(t, outputs[:, :, 0], band, window)
+        tip_ts, _, _ = settling_batch(t, outputs[:, :, 2], band, window)
+        for row, i, scenario in zip(chunk_rows, index, scenarios, strict=True):
+            if i is not None and errors[i] is not None:
+                row["error"] = errors[i]
+            if row["error"] is None and i is not None and scenario is not None:
+                row.update(
+                    {
+                        "hub_angle_settling_time_s": _nan_to_none(theta_ts[i]),
+                        "hub_angle_steady_state": float(theta_ss[i]),
+                        "tip_deflection_settling_time_s": _nan_to_none(tip_ts[i]),
+                        "tip_deflection_peak_abs": float(np.max(np.abs(outputs[i, :, 2]))),
+                        "control_max_abs": float(np.max(np.abs(control[i]))),
+                        "control_rms": float(np.sqrt(np.mean(control[i] ** 2))),
+                    }
+                )
+                ref, peaks = open_loop[_open_loop_peaks(scenario, open_loop)[0]]
+                reductions = reduction_db(ref, Spectrum(freq, density[i]), peaks)
+                for m, r in enumerate(reductions, start=1):
+                    row[f"reduction_db_mode{m}"] = float(r)
+        rows.extend(chunk_rows)
+        done += len(chunk)
+        progress(done, spec.size)
+    return rows
+
+
+def _nan_to_none(value: float) -> float | None:
+    return None if math.isnan(value) else float(value)
+
+
+def columns(rows: Sequence[Mapping[str, Any]], spec: SweepSpec) -> list[str]:
+    """CSV columns: the grid keys, the metrics, the reductions, error."""
+    reductions = sorted({k for r in rows for k in r if k.startswith("reduction_db_mode")})
+    return [*spec.grid, *METRIC_COLUMNS, *reductions, "error"]
