@@ -7,7 +7,7 @@ of another type, is a :class:`~flexarm.exceptions.ScenarioError` naming the key.
 
 from __future__ import annotations
 
-import copy
+import json
 import math
 import sys
 from collections.abc import Mapping
@@ -32,6 +32,8 @@ __all__ = [
     "Scenario",
     "default_scenario_text",
     "load_scenario",
+    "read_toml",
+    "scenario_from_mapping",
     "to_block_order",
 ]
 
@@ -39,6 +41,7 @@ NORMALIZATIONS = ("unit_tip", "mass", "classical")
 DAMPING_KINDS = ("stiffness_ratio", "modal_ratios", "rayleigh")
 INITIAL_STATE_ORDERS = ("block", "printed", "pairs")
 INTEGRATORS = ("rk4", "cvode")
+CVODE_METHODS = ("bdf", "adams")
 MAX_MODES = 50
 
 
@@ -108,6 +111,15 @@ def _merge(base: dict[str, Any], override: Mapping[str, Any], prefix: str = "") 
             base[key] = _check_leaf(dotted, base[key], value)
 
 
+def _copy_tree(data: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of a scenario tree (tables of numbers, strings and lists of numbers): much
+    cheaper than copy.deepcopy, which matters in sweeps of thousands of points."""
+    return {
+        k: _copy_tree(v) if isinstance(v, Mapping) else (list(v) if isinstance(v, list) else v)
+        for k, v in data.items()
+    }
+
+
 def _dotted_to_nested(overrides: Mapping[str, Any]) -> dict[str, Any]:
     nested: dict[str, Any] = {}
     for dotted, value in overrides.items():
@@ -156,29 +168,24 @@ def to_block_order(values: np.ndarray, order: str, n_modes: int) -> np.ndarray:
     return out
 
 
-def _pad_paper_vector(values: list[float], n_modes: int, key: str) -> np.ndarray:
-    """A 6-entry vector written for the paper's 2 modes, with extra modes at zero."""
+def _read_paper_vector(values: list[float], order: str, n_modes: int, key: str) -> np.ndarray:
+    """A state-sized vector (x0, a gain) in the model's block order: either written for n_modes
+    (2 (n_modes + 1) entries) or the paper's 6 entries for 2 modes, read for 2 modes and then
+    extended with zeros for modes 3..n (n_modes > 2) or cut to mode 1 (n_modes = 1: the
+    entries of q_2 and q_2' are dropped)."""
     size = 2 * (n_modes + 1)
     if len(values) == size:
-        return np.asarray(values, dtype=float)
-    if len(values) == 6 and n_modes > 2:
-        return np.asarray(values, dtype=float)
-    raise ScenarioError(
-        f"{key} must have 2 (n_modes + 1) = {size} entries"
-        + (" (or the paper's 6 for n_modes > 2)" if n_modes > 2 else "")
-        + f", got {len(values)}"
-    )
-
-
-def _read_paper_vector(values: list[float], order: str, n_modes: int, key: str) -> np.ndarray:
-    vec = _pad_paper_vector(values, n_modes, key)
-    if vec.size == 2 * (n_modes + 1):
-        return to_block_order(vec, order, n_modes)
-    # the paper's 2-mode vector: read it for 2 modes, then leave modes 3..n at zero
-    two = to_block_order(vec, order, 2)
-    out = np.zeros(2 * (n_modes + 1))
-    out[0:3] = two[0:3]
-    out[n_modes + 1 : n_modes + 4] = two[3:6]
+        return to_block_order(np.asarray(values, dtype=float), order, n_modes)
+    if len(values) != 6:
+        paper = " (or the paper's 6, read for 2 modes)" if size != 6 else ""
+        raise ScenarioError(
+            f"{key} must have 2 (n_modes + 1) = {size} entries{paper}, got {len(values)}"
+        )
+    two = to_block_order(np.asarray(values, dtype=float), order, 2)
+    kept = min(n_modes, 2)
+    out = np.zeros(size)
+    out[0 : kept + 1] = two[0 : kept + 1]
+    out[n_modes + 1 : n_modes + 2 + kept] = two[3 : 4 + kept]
     return out
 
 
@@ -203,6 +210,10 @@ def _finite(
     return value
 
 
+_MODEL_CACHE: dict[str, _core.AmmModel] = {}
+_MODEL_CACHE_SIZE = 256
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A validated scenario. ``data`` is the merged TOML; the properties read it."""
@@ -216,7 +227,7 @@ class Scenario:
     # ---- construction -----------------------------------------------------------------
     def with_overrides(self, overrides: Mapping[str, Any], source: str | None = None) -> Scenario:
         """A new scenario with dotted-key overrides, e.g. ``{"model.n_modes": 4}``."""
-        data = copy.deepcopy(self.data)
+        data = _copy_tree(self.data)
         _merge(data, _dotted_to_nested(overrides))
         return Scenario(data, source or self.source)
 
@@ -263,10 +274,18 @@ class Scenario:
 
     @cached_property
     def model(self) -> _core.AmmModel:
-        """The AMM model of this scenario (built once)."""
-        return _core.AmmModel(
-            self.beam(), self.n_modes, self.data["model"]["normalization"], self.damping()
-        )
+        """The AMM model of this scenario (built once, and shared by scenarios with the same
+        [beam] and [model] tables: the model is immutable)."""
+        key = json.dumps([self.data["beam"], self.data["model"]], sort_keys=True)
+        model = _MODEL_CACHE.get(key)
+        if model is None:
+            model = _core.AmmModel(
+                self.beam(), self.n_modes, self.data["model"]["normalization"], self.damping()
+            )
+            if len(_MODEL_CACHE) >= _MODEL_CACHE_SIZE:
+                _MODEL_CACHE.pop(next(iter(_MODEL_CACHE)))
+            _MODEL_CACHE[key] = model
+        return model
 
     @cached_property
     def initial_state(self) -> np.ndarray:
@@ -315,7 +334,7 @@ class Scenario:
 
     def to_json(self) -> dict[str, Any]:
         """The scenario as written plus its effective values, for every JSON output."""
-        return {"source": self.source, **copy.deepcopy(self.data), "effective": self.effective()}
+        return {"source": self.source, **_copy_tree(self.data), "effective": self.effective()}
 
     # ---- validation -------------------------------------------------------------------
     def _validate(self) -> None:
@@ -332,6 +351,9 @@ class Scenario:
             ("block", "printed"),
         )
         _choice("simulation.integrator", d["simulation"]["integrator"], INTEGRATORS)
+        _choice("simulation.cvode_method", d["simulation"]["cvode_method"], CVODE_METHODS)
+        _finite("simulation.cvode_rtol", d["simulation"]["cvode_rtol"], lo=1e-14, hi=1e-2)
+        _finite("simulation.cvode_atol", d["simulation"]["cvode_atol"], positive=True)
         _finite("simulation.rate_hz", d["simulation"]["rate_hz"], positive=True)
         _finite("simulation.duration_s", d["simulation"]["duration_s"], positive=True)
         if d["simulation"]["substeps"] < 1:
@@ -377,19 +399,31 @@ def load_scenario(
     ScenarioError
         For a file that cannot be read or parsed, an unknown key, a wrong type or a bad value.
     """
+    user = read_toml(path) if path is not None else {}
+    return scenario_from_mapping(user, str(path) if path is not None else None, overrides)
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """A TOML file as a dict. @raises ScenarioError if it cannot be read or parsed."""
+    try:
+        text = Path(path).read_text("utf-8")
+    except OSError as err:
+        raise ScenarioError(f"cannot read scenario file {path}: {err.strerror}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"scenario file {path} is not valid TOML: {err}") from None
+
+
+def scenario_from_mapping(
+    user: Mapping[str, Any],
+    source: str | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> Scenario:
+    """The built-in paper scenario with ``user`` (nested tables, as read from TOML) and then
+    dotted-key ``overrides`` merged on top."""
     data = _default_data()
-    source = "built-in paper scenario"
-    if path is not None:
-        try:
-            text = Path(path).read_text("utf-8")
-        except OSError as err:
-            raise ScenarioError(f"cannot read scenario file {path}: {err.strerror}") from None
-        try:
-            user = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise ScenarioError(f"scenario file {path} is not valid TOML: {err}") from None
-        _merge(data, user)
-        source = str(path)
+    _merge(data, user)
     if overrides:
         _merge(data, _dotted_to_nested(overrides))
-    return Scenario(data, source)
+    return Scenario(data, source or "built-in paper scenario")

@@ -71,6 +71,16 @@ def test_missing_file_is_a_scenario_error(tmp_path):
         load_scenario(tmp_path / "nope.toml")
 
 
+def test_one_mode_reads_the_papers_vector_without_q2():
+    s = load_scenario(overrides={"model.n_modes": 1, "initial_state.order": "pairs"})
+    # pairs [theta, theta', q1, q1', q2, q2'] = [0, 0, 1e-3, 0, 1e-5, 0] -> q1 = 1e-3, q2 dropped
+    np.testing.assert_array_equal(s.initial_state, [0.0, 1e-3, 0.0, 0.0])
+    np.testing.assert_array_equal(
+        load_scenario(overrides={"model.n_modes": 1}).paper_lqr_gain(),
+        [3.1623, 2.1991, 0.4476, 0.5333],
+    )
+
+
 def test_delay_must_be_whole_samples_only_when_dfs_is_used():
     s = load_scenario(overrides={"simulation.rate_hz": 500.0})
     assert s.effective()["dfs_delay_samples"] is None

@@ -8,7 +8,7 @@ import re
 import pytest
 
 from flexarm.__main__ import main
-from flexarm.report.paper import RELATIVE_TOLERANCE
+from flexarm.report.paper import NOT_ASSESSED, RELATIVE_TOLERANCE
 
 
 @pytest.fixture(scope="module")
@@ -50,14 +50,38 @@ def test_metrics_json_carries_the_scenario_and_each_controller(report_dir):
 
 
 def test_paper_table_verdicts_follow_from_the_numbers(report_dir):
-    rows = json.loads((report_dir / "metrics.json").read_text())["paper_comparison"]
-    assert len(rows) >= 10
-    freq_rows = [r for r in rows if r["claim"].startswith("natural frequency")]
-    assert len(freq_rows) == 2
-    for row, paper in zip(freq_rows, (16.0, 55.0), strict=True):
-        model = float(row["model"].split()[0])
-        expected = "agree" if abs(model - paper) <= RELATIVE_TOLERANCE * paper else "disagree"
-        assert row["verdict"] == expected
-    assert all(r["verdict"] in ("agree", "disagree") for r in rows)
+    data = json.loads((report_dir / "metrics.json").read_text())
+    rows = {r["claim"]: r for r in data["paper_comparison"]}
+    m = data["controllers"]
+    close = lambda model, paper: abs(model - paper) <= RELATIVE_TOLERANCE * abs(paper)  # noqa: E731
+    verdict = lambda ok: "agree" if ok else "disagree"  # noqa: E731
+    freqs = data["scenario"]["effective"]["natural_frequencies_hz"]
+    for i, paper in enumerate((16.0, 55.0)):
+        row = rows[f"natural frequency of mode {i + 1} (Sec. 5, Fig. 5)"]
+        assert row["verdict"] == verdict(close(freqs[i], paper))
+    vel = m["open"]["hub_velocity"]
+    assert rows["open-loop hub velocity range"]["verdict"] == verdict(
+        close(vel["min"], -4.0) and close(vel["max"], 6.0)
+    )
+    hub = m["open"]["hub_angle"]
+    assert rows["open-loop steady-state hub angle"]["verdict"] == verdict(
+        close(hub["steady_state"], 0.014)
+    )
+    for name, label in (("dfs", "DFS"), ("pd", "PD"), ("lqr-paper", "LQR (paper's gain)")):
+        ts = m[name]["tip_deflection"]["settling_time_s"]
+        row = rows[f"{label}: vibration settles within 0.25 s"]
+        assert row["verdict"] == verdict(ts is not None and ts <= 0.25 * (1 + RELATIVE_TOLERANCE))
+        assert f"{label}: steady state at zero hub angle" in rows
+        assert f"{label}: fourfold faster settling than open loop" in rows
+    # every claim of the paper is in the table, whatever this run shows
+    for claim in (
+        "open-loop settling time of the hub angle",
+        "open-loop modal displacement range",
+        "ranking by vibration reduction (Fig. 9)",
+        "LQR reduces the PSD at the first mode only",
+    ):
+        assert claim in rows
+    assert any(c.startswith("DFS with k = 55") for c in rows)
+    assert all(r["verdict"] in ("agree", "disagree", NOT_ASSESSED) for r in rows.values())
     md = (report_dir / "report.md").read_text()
     assert "| claim | paper | this model | verdict | interpretation |" in md

@@ -10,7 +10,7 @@ import numpy as np
 from flexarm.analysis.psd import Spectrum, psd, psd_peaks, reduction_db
 from flexarm.exceptions import InvalidParameterError
 
-__all__ = ["SettlingResult", "settling", "trajectory_metrics"]
+__all__ = ["SettlingResult", "settling", "settling_batch", "trajectory_metrics"]
 
 
 @dataclass(frozen=True)
@@ -20,6 +20,43 @@ class SettlingResult:
     time_s: float | None
     steady_state: float
     settled: bool
+
+
+def _check_settling_args(band: float, steady_window: float) -> None:
+    if not 0 < band < 1:
+        raise InvalidParameterError(f"band must be in (0, 1), got {band}")
+    if not 0 < steady_window <= 0.5:
+        raise InvalidParameterError(f"steady_window must be in (0, 0.5], got {steady_window}")
+
+
+def settling_batch(
+    t: np.ndarray, y: np.ndarray, band: float = 0.02, steady_window: float = 0.05
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`settling` for many signals at once: ``y`` is (B, N) on the common time base ``t``
+    (N,). Returns (settling time, NaN where not settled; steady state; settled flag), each (B,).
+    A signal with a non-finite sample has not settled (time NaN, steady state NaN).
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.atleast_2d(np.asarray(y, dtype=float))
+    if t.ndim != 1 or t.size < 2 or y.shape[-1] != t.size:
+        raise InvalidParameterError(
+            f"t and y must be 1-D of the same length >= 2, got {t.shape} and {y.shape}"
+        )
+    _check_settling_args(band, steady_window)
+    n = t.size
+    tail = max(1, round(steady_window * n))
+    y_inf = y[:, -tail:].mean(axis=1)
+    dev = np.abs(y - y_inf[:, None])
+    peak = dev.max(axis=1)
+    outside = dev > band * peak[:, None]
+    any_outside = outside.any(axis=1)
+    last = np.where(any_outside, n - 1 - np.argmax(outside[:, ::-1], axis=1), -1)
+    settled = last < n - tail  # not outside the band anywhere in the final window
+    time = np.where(settled, t[np.maximum(last, 0)], np.nan)
+    time = np.where(any_outside, time, 0.0)  # a constant signal has settled at once
+    settled = settled | ~any_outside
+    finite = np.isfinite(y).all(axis=1)
+    return (np.where(finite, time, np.nan), np.where(finite, y_inf, np.nan), settled & finite)
 
 
 def settling(
@@ -38,21 +75,10 @@ def settling(
         raise InvalidParameterError(
             f"t and y must be 1-D of the same length >= 2, got {t.shape} and {y.shape}"
         )
-    if not 0 < band < 1:
-        raise InvalidParameterError(f"band must be in (0, 1), got {band}")
-    if not 0 < steady_window <= 0.5:
-        raise InvalidParameterError(f"steady_window must be in (0, 0.5], got {steady_window}")
-    tail = max(1, round(steady_window * y.size))
-    y_inf = float(np.mean(y[-tail:]))
-    dev = np.abs(y - y_inf)
-    peak = float(dev.max())
-    if peak == 0.0:
-        return SettlingResult(0.0, y_inf, True)
-    outside = np.nonzero(dev > band * peak)[0]
-    last = int(outside[-1]) if outside.size else -1
-    if last >= y.size - tail:  # still outside the band in the final window
-        return SettlingResult(None, y_inf, False)
-    return SettlingResult(float(t[last]), y_inf, True)
+    if not np.all(np.isfinite(y)):
+        raise InvalidParameterError("y must be finite to have a settling time")
+    time, y_inf, settled = settling_batch(t, y[None, :], band, steady_window)
+    return SettlingResult(float(time[0]) if settled[0] else None, float(y_inf[0]), bool(settled[0]))
 
 
 def _signal_metrics(t: np.ndarray, y: np.ndarray, band: float, window: float) -> dict[str, Any]:

@@ -14,7 +14,8 @@ __all__ = ["Spectrum", "psd", "psd_peaks", "reduction_db"]
 
 @dataclass(frozen=True)
 class Spectrum:
-    """One-sided PSD. ``frequency`` in Hz, ``density`` in (signal unit)^2 / Hz."""
+    """One-sided PSD. ``frequency`` in Hz, ``density`` in (signal unit)^2 / Hz: (F,), or (B, F)
+    for B signals."""
 
     frequency: np.ndarray
     density: np.ndarray
@@ -32,8 +33,8 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
 
     Parameters
     ----------
-    x : ndarray (N,)
-        Uniformly sampled signal.
+    x : ndarray (N,) or (B, N)
+        Uniformly sampled signal, or B signals on one time base (then ``density`` is (B, F)).
     rate_hz : float
         Sampling rate, Hz.
     segment_s : float
@@ -42,9 +43,10 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
         Overlap between segments, a fraction in [0, 1).
     """
     x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size < 8:
+    if x.ndim not in (1, 2) or x.shape[-1] < 8:
         raise InvalidParameterError(
-            f"x must be a 1-D signal of at least 8 samples, got shape {x.shape}"
+            "x must be a signal of at least 8 samples (1-D, or 2-D with one signal per row), "
+            f"got shape {x.shape}"
         )
     if not np.all(np.isfinite(x)):
         raise InvalidParameterError("x must be finite")
@@ -54,7 +56,7 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
         raise InvalidParameterError(f"segment_s must be finite and > 0, got {segment_s}")
     if not 0.0 <= overlap < 1.0:
         raise InvalidParameterError(f"overlap must be in [0, 1), got {overlap}")
-    nperseg = min(x.size, max(8, round(segment_s * rate_hz)))
+    nperseg = min(x.shape[-1], max(8, round(segment_s * rate_hz)))
     noverlap = min(nperseg - 1, round(overlap * nperseg))
     f, p = signal.welch(
         x,
@@ -64,6 +66,7 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
         noverlap=noverlap,
         detrend="constant",
         scaling="density",
+        axis=-1,
     )
     return Spectrum(f, p)
 

@@ -19,6 +19,7 @@ from flexarm.config import Scenario, load_scenario
 __all__ = [
     "add_scenario_arguments",
     "atomic_write",
+    "atomic_write_bytes",
     "emit_json",
     "progress",
     "scenario_from_args",
@@ -49,7 +50,8 @@ def scenario_from_args(args: argparse.Namespace, **overrides: Any) -> Scenario:
 
 def to_jsonable(value: Any) -> Any:
     """numpy arrays and scalars, complex numbers and tuples as plain JSON values.
-    A non-finite float is an error, never a silent NaN in the output."""
+    JSON has no NaN or infinity: NaN becomes null and +-inf the strings "inf" / "-inf", so a
+    reader sees them for what they are instead of a parse error or a made-up number."""
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -74,6 +76,15 @@ def emit_json(obj: Any, stream: IO[str] | None = None) -> None:
 def atomic_write(path: str | Path, write: Callable[[IO[str]], None]) -> None:
     """Write a text file through a temporary file in the same folder, then rename it over the
     target: a failure part-way never leaves a truncated file or loses the old one."""
+    _atomic(path, "w", write)
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """:func:`atomic_write` for bytes."""
+    _atomic(path, "wb", lambda stream: stream.write(data))
+
+
+def _atomic(path: str | Path, mode: str, write: Callable[[Any], object]) -> None:
     path = Path(path)
     if not path.parent.exists():
         raise FileNotFoundError(f"folder {path.parent} does not exist (for {path})")
@@ -82,7 +93,8 @@ def atomic_write(path: str | Path, write: Callable[[IO[str]], None]) -> None:
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file the usual mode
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as stream:
+        text = {"encoding": "utf-8", "newline": ""} if "b" not in mode else {}
+        with os.fdopen(fd, mode, **text) as stream:
             write(stream)
         os.replace(tmp, path)
     except BaseException:

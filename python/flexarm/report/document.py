@@ -20,6 +20,8 @@ matplotlib.use("Agg")
 
 from matplotlib.figure import Figure
 
+from flexarm.cli.common import atomic_write_bytes
+
 __all__ = [
     "Figure",
     "FigureBlock",
@@ -84,7 +86,7 @@ def save_figures(sections: Sequence[Section], figure_dir: Path) -> None:
                 buffer = io.BytesIO()
                 block.figure.savefig(buffer, format="png", dpi=110)
                 block.png = buffer.getvalue()
-                (figure_dir / block.filename).write_bytes(block.png)
+                atomic_write_bytes(figure_dir / block.filename, block.png)
                 plt.close(block.figure)
 
 

@@ -12,14 +12,21 @@ from flexarm.report.context import ReportContext
 from flexarm.report.document import Paragraph, Section, Table
 from flexarm.report.figures import label
 
-__all__ = ["RELATIVE_TOLERANCE", "paper_comparison", "paper_section"]
+__all__ = ["NOT_ASSESSED", "RELATIVE_TOLERANCE", "paper_comparison", "paper_section"]
 
 #: A number agrees with the paper's when within this relative difference (the paper's values
 #: are read off plots or rounded, so nothing tighter is meaningful).
 RELATIVE_TOLERANCE = 0.10
 
 
-def _verdict(ok: bool) -> str:
+#: The verdict of a claim this run cannot decide (e.g. a settling time when the signal has not
+#: settled): the row stays in the table with the reason.
+NOT_ASSESSED = "not assessed"
+
+
+def _verdict(ok: bool | None) -> str:
+    if ok is None:
+        return NOT_ASSESSED
     return "agree" if ok else "disagree"
 
 
@@ -44,7 +51,7 @@ def paper_comparison(ctx: ReportContext) -> list[dict[str, Any]]:
     freqs = ctx.scenario.model.natural_frequencies / (2 * math.pi)
     rows: list[dict[str, Any]] = []
 
-    def add(claim: str, paper: str, model: str, ok: bool, reading: str) -> None:
+    def add(claim: str, paper: str, model: str, ok: bool | None, reading: str) -> None:
         rows.append(
             {
                 "claim": claim,
@@ -79,15 +86,16 @@ def paper_comparison(ctx: ReportContext) -> list[dict[str, Any]]:
         "1 s",
         _fmt(hub["settling_time_s"], "s"),
         _close(hub["settling_time_s"], 1.0),
-        "2 % band around the steady state",
+        "2 % band around the steady state; 'not settled' (still outside the band at the end "
+        "of the run) disagrees with settling in 1 s",
     )
     vel = open_m["hub_velocity"]
     add(
         "open-loop hub velocity range",
         "-4 to 6 rad/s",
         f"{vel['min']:.3g} to {vel['max']:.3g} rad/s",
-        _close(vel["max"] - vel["min"], 10.0),
-        "peak-to-peak θ' of the open-loop run",
+        _close(vel["min"], -4.0) and _close(vel["max"], 6.0),
+        "min and max of θ' in the open-loop run, each against the paper's",
     )
     tip = open_m["tip_deflection"]
     q_ranges = ", ".join(
@@ -103,27 +111,38 @@ def paper_comparison(ctx: ReportContext) -> list[dict[str, Any]]:
 
     dfs = m.get("dfs")
     if dfs is not None:
+        from flexarm.stability import delay_stability
+
+        c = ctx.scenario.section("controllers")["dfs"]
+        analysis = delay_stability(
+            ctx.scenario.model, k=c["k"], tau=c["tau_s"], rate_hz=ctx.scenario.rate_hz
+        )
+        sampled = analysis.sampled.stable if analysis.sampled is not None else None
         settled = dfs["tip_deflection"]["settled"]
+        stable = bool(analysis.stable) and bool(sampled) and settled
         add(
-            "DFS with k = 55, τ = 5 ms stabilises the loop and removes the disturbance",
+            f"DFS with k = {c['k']:g}, τ = {1e3 * c['tau_s']:g} ms gives a stable loop",
             "yes",
-            "yes" if settled else "no (the run does not settle)",
-            settled,
-            "the simulated sampled-data loop settles (see the DFS stability section for the "
-            "root analysis)",
+            f"continuous loop {'stable' if analysis.stable else 'unstable'}, sampled loop "
+            f"{'stable' if sampled else 'unstable'}, simulated run "
+            f"{'settles' if settled else 'does not settle'}",
+            stable,
+            "all three: the delay inside a stable interval of the crossing analysis, the "
+            "sampled loop's spectral radius < 1, and the simulated tip deflection settled",
         )
 
     theta_peak = max(abs(hub["min"]), abs(hub["max"])) or 1.0
     for name in ctx.closed_loop:
         ss = m[name]["hub_angle"]["steady_state"]
         ok = m[name]["hub_angle"]["settled"] and abs(ss) <= 0.02 * theta_peak
-        add(
-            f"{label(name)}: steady state at zero hub angle",
-            "0 rad",
-            _fmt(ss, "rad"),
-            ok,
-            "|θ_inf| within 2 % of the open-loop peak |θ| and settled",
-        )
+        reading = "|θ_inf| within 2 % of the open-loop peak |θ| and settled"
+        if name == "dfs":
+            reading += (
+                "; only in this run: DFS has no action at DC (a root at s = 0 for every τ), so "
+                "θ comes to rest wherever the transient leaves it, near 0 here because x0 starts "
+                "at θ = 0 (DFS stability section)"
+            )
+        add(f"{label(name)}: steady state at zero hub angle", "0 rad", _fmt(ss, "rad"), ok, reading)
     open_ts = tip["settling_time_s"]
     for name in ctx.closed_loop:
         ts = m[name]["tip_deflection"]["settling_time_s"]
@@ -135,13 +154,26 @@ def paper_comparison(ctx: ReportContext) -> list[dict[str, Any]]:
             "settling time of the tip deflection w(L, t)",
         )
         if open_ts is not None and ts:
-            add(
-                f"{label(name)}: fourfold faster settling than open loop",
-                "4x",
-                f"{open_ts / ts:.2g}x (open loop {open_ts:.3g} s)",
-                open_ts / ts >= 4 * (1 - RELATIVE_TOLERANCE),
-                "ratio of tip-deflection settling times",
+            model_value = f"{open_ts / ts:.2g}x (open loop {open_ts:.3g} s)"
+            ok: bool | None = open_ts / ts >= 4 * (1 - RELATIVE_TOLERANCE)
+        else:
+            model_value = f"open loop {_fmt(open_ts, 's')}, {label(name)} {_fmt(ts, 's')}"
+            # an open loop that has not settled within the run settles later still: the ratio
+            # is at least duration / ts, which decides the claim when that already exceeds 4
+            duration = ctx.scenario.duration_s
+            ok = (
+                True
+                if open_ts is None and ts and duration / ts >= 4
+                else (False if ts is None and open_ts is not None else None)
             )
+        add(
+            f"{label(name)}: fourfold faster settling than open loop",
+            "4x",
+            model_value,
+            ok,
+            "ratio of tip-deflection settling times (an unsettled open loop counts as settling "
+            "after the end of the run)",
+        )
 
     mean_reduction = {
         name: float(np.mean([r["reduction_db"] for r in m[name]["reduction_db"]]))
@@ -149,38 +181,44 @@ def paper_comparison(ctx: ReportContext) -> list[dict[str, Any]]:
         if m[name].get("reduction_db")
     }
     ranking_paper = ["dfs", "pd", "lqr-paper"]
-    if all(name in mean_reduction for name in ranking_paper):
-        ranking_model = sorted(ranking_paper, key=lambda n: -mean_reduction[n])
-        add(
-            "ranking by vibration reduction (Fig. 9)",
-            "DFS > PD > LQR",
-            " > ".join(f"{label(n)} ({mean_reduction[n]:.1f} dB)" for n in ranking_model),
-            ranking_model == ranking_paper,
-            "mean over the open-loop modes of the tip-deflection PSD reduction",
-        )
-    lqr = m.get("lqr-paper")
-    if lqr is not None and len(lqr.get("reduction_db", [])) >= 2:
-        r1, r2 = (r["reduction_db"] for r in lqr["reduction_db"][:2])
-        add(
-            "LQR reduces the PSD at the first mode only",
-            "mode 1 only",
-            f"mode 1: {r1:.1f} dB, mode 2: {r2:.1f} dB",
-            r1 > 3.0 and r2 < 3.0,
-            "more than 3 dB counts as a reduction",
-        )
+    have = [n for n in ranking_paper if n in mean_reduction]
+    ranking_model = sorted(have, key=lambda n: -mean_reduction[n])
+    add(
+        "ranking by vibration reduction (Fig. 9)",
+        "DFS > PD > LQR",
+        " > ".join(f"{label(n)} ({mean_reduction[n]:.1f} dB)" for n in ranking_model)
+        or "no closed-loop runs",
+        ranking_model == ranking_paper if len(have) == 3 else None,
+        "mean over the open-loop modes of the tip-deflection PSD reduction",
+    )
+    lqr = m.get("lqr-paper", {}).get("reduction_db", [])
+    if len(lqr) >= 2:
+        r1, r2 = lqr[0]["reduction_db"], lqr[1]["reduction_db"]
+        value, ok2 = f"mode 1: {r1:.1f} dB, mode 2: {r2:.1f} dB", r1 > 3.0 and r2 < 3.0
+    else:
+        value, ok2 = f"{len(lqr)} open-loop modal peak(s) found", None
+    add(
+        "LQR reduces the PSD at the first mode only",
+        "mode 1 only",
+        value,
+        ok2,
+        "more than 3 dB counts as a reduction",
+    )
     return rows
 
 
 def paper_section(ctx: ReportContext) -> Section:
     rows = paper_comparison(ctx)
     disagree = [r for r in rows if r["verdict"] == "disagree"]
+    unknown = [r for r in rows if r["verdict"] == NOT_ASSESSED]
     blocks = [
         Paragraph(
             f"Each quantitative claim of the paper, its value, this model's value and the reading "
             f"used. Numbers agree when within {RELATIVE_TOLERANCE:.0%} (the paper's values are "
             f"rounded or read off its figures). Nothing in the model was tuned to match. "
-            f"{len(rows) - len(disagree)} of {len(rows)} claims agree; "
-            f"**{len(disagree)} disagree**."
+            f"{len(rows) - len(disagree) - len(unknown)} of {len(rows)} claims agree; "
+            f"**{len(disagree)} disagree**"
+            + (f"; {len(unknown)} cannot be assessed from this run." if unknown else ".")
         ),
         Table(
             ["claim", "paper", "this model", "verdict", "interpretation"],
