@@ -16,6 +16,7 @@ from flexarm.exceptions import (
     NumericalError,
     ScenarioError,
 )
+from flexarm.lqr import design
 
 __all__ = [
     "CONTROLLERS",
@@ -63,6 +64,13 @@ def _dfs(scenario: Scenario) -> Any:
 @register_controller("lqr-paper", "state feedback u = -K x with the paper's printed LQR gain")
 def _lqr_paper(scenario: Scenario) -> Any:
     return _core.StateFeedbackController(scenario.paper_lqr_gain())
+
+
+@register_controller(
+    "lqr", "state feedback u = -K x, K designed on this model from [controllers.lqr] (Q, R)"
+)
+def _lqr(scenario: Scenario) -> Any:
+    return _core.StateFeedbackController(design(scenario).K[0])
 
 
 @register_controller("pd", "collocated PD, u = -(Kp theta + Kd theta')")

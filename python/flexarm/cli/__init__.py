@@ -8,12 +8,13 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from flexarm.cli import modes, report, scenario, simulate, stability, sweep, verify
+from flexarm.cli import lqr, modes, report, scenario, simulate, stability, sweep, verify
 
 COMMANDS: dict[str, ModuleType] = {
     "modes": modes,
     "simulate": simulate,
     "stability": stability,
+    "lqr": lqr,
     "sweep": sweep,
     "report": report,
     "scenario": scenario,

@@ -8,6 +8,7 @@ from collections.abc import Callable
 from flexarm.report.context import ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
 from flexarm.report.fidelity import convergence_section, verification_section
+from flexarm.report.lqr import lqr_section
 from flexarm.report.figures import label, reduction_bar_figure, response_figure
 from flexarm.report.paper import paper_section
 from flexarm.report.stability import stability_section
@@ -214,6 +215,7 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     reduction_section,
     metrics_section,
     stability_section,
+    lqr_section,
     convergence_section,
     verification_section,
 ]

@@ -1,0 +1,132 @@
+"""LQR design speed: flexarm.care (C++, Hamiltonian Schur) against scipy.linalg.solve_continuous_are
+and python-control's lqr (if installed), in one process, on
+
+  (1) the paper's 6-state model with the paper's weights (Q = 10 blkdiag(I3, 0), R = 1);
+  (2) the same arm with 19 assumed modes: 40 states, stiff (modes up to ~1e5 rad/s);
+  (3) a random 40-state, 6-input system (Q = C^T C, R = I).
+
+Prints the median time of each solver, the ratios to flexarm's, and each solution's relative
+residual computed by one numpy formula. BLAS threads are set to 1 (unless the environment sets
+them): at these sizes threads only add overhead, and flexarm's solve is single-threaded.
+The issue's goal: >= 10x faster than SciPy on (1) with an equal or smaller residual.
+
+Run: python bench/bench_lqr.py [--repeats 2000]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy import linalg  # noqa: E402
+
+import flexarm  # noqa: E402
+from flexarm.lqr import paper_weights  # noqa: E402
+
+try:
+    import control  # type: ignore[import-untyped]
+except ImportError:  # pragma: no cover - python-control is optional
+    control = None
+
+
+def median_time(fn: Callable[[], object], repeats: int, budget_s: float = 4.0) -> float:
+    """Median wall time of fn over at most `repeats` calls or `budget_s` seconds."""
+    fn()  # warm-up
+    times: list[float] = []
+    start = time.perf_counter()
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+        if time.perf_counter() - start > budget_s and len(times) >= 5:
+            break
+    return statistics.median(times)
+
+
+def residual(A, B, Q, R, X) -> float:
+    F = X @ B
+    FK = F @ np.linalg.solve(R, F.T)
+    AX = A.T @ X
+    res = AX + AX.T - FK + Q
+    return float(
+        np.linalg.norm(res) / (2 * np.linalg.norm(AX) + np.linalg.norm(FK) + np.linalg.norm(Q))
+    )
+
+
+def cases() -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    out = []
+    for n_modes, label in ((2, "paper model, 6 states"), (19, "arm, 19 modes, 40 states")):
+        model = flexarm.AmmModel(flexarm.BeamParameters(), n_modes)
+        Q, R = paper_weights(n_modes)
+        out.append((label, model.A, model.B, Q, R))
+    rng = np.random.default_rng(0)
+    n, m = 40, 6
+    C = rng.standard_normal((n, n))
+    out.append(
+        (
+            "random, 40 states, 6 inputs",
+            rng.standard_normal((n, n)),
+            rng.standard_normal((n, m)),
+            C.T @ C,
+            np.eye(m),
+        )
+    )
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser.add_argument("--repeats", type=int, default=2000, help="calls per solver (at most)")
+    args = parser.parse_args(argv)
+
+    print(
+        "bench_lqr: CARE / LQR design, median wall time per call (BLAS threads: "
+        f"{os.environ['OPENBLAS_NUM_THREADS']})"
+    )
+    goal_met = None
+    for label, A, B, Q, R in cases():
+        solvers: dict[str, Callable[[], np.ndarray]] = {
+            "flexarm.care": lambda: flexarm.care(A, B, Q, R).X,
+            "scipy solve_continuous_are": lambda: linalg.solve_continuous_are(A, B, Q, R),
+        }
+        if control is not None:
+            solvers["python-control lqr"] = lambda: control.lqr(A, B, Q, R)[1]
+        repeats = args.repeats if A.shape[0] <= 10 else max(5, args.repeats // 20)
+        print(f"\n  {label} (n = {A.shape[0]}, m = {B.shape[1]})")
+        t_flexarm = None
+        row: dict[str, tuple[float, float]] = {}
+        for name, fn in solvers.items():
+            try:
+                x = fn()
+            except Exception as err:
+                print(f"    {name:28s} failed: {type(err).__name__}: {str(err)[:70]}")
+                continue
+            t = median_time(fn, repeats)
+            row[name] = (t, residual(A, B, Q, R, x))
+            if name == "flexarm.care":
+                t_flexarm = t
+        for name, (t, res) in row.items():
+            ratio = "" if t_flexarm is None else f"{t / t_flexarm:8.1f}x flexarm's time"
+            print(f"    {name:28s} {t * 1e6:10.1f} us   residual {res:8.1e}   {ratio}")
+        if label.startswith("paper") and t_flexarm and "scipy solve_continuous_are" in row:
+            t_s, r_s = row["scipy solve_continuous_are"]
+            goal_met = t_s / t_flexarm >= 10 and row["flexarm.care"][1] <= r_s
+            print(
+                f"    goal (>= 10x SciPy, residual <= SciPy's): {'met' if goal_met else 'NOT met'}"
+                f" ({t_s / t_flexarm:.1f}x)"
+            )
+    if control is None:
+        print("\n  python-control is not installed: its column is left out")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

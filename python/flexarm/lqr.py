@@ -1,0 +1,377 @@
+"""Linear-quadratic regulator design on flexarm's own Riccati solver (docs/lqr.md).
+
+:func:`care` solves the continuous algebraic Riccati equation
+
+    A^T X + X A - (X B + N) R^-1 (B^T X + N^T) + Q = 0
+
+for its stabilising solution by Laub's Hamiltonian Schur method in the C++ core and returns it
+with its diagnostics; :func:`lqr` returns ``(K, S, E)`` as python-control and MATLAB do. The
+paper's weights (Sec. 4.2: Q = 10 blkdiag(I, 0), R = 1) come from :func:`paper_weights` or,
+for a scenario, from its ``[controllers.lqr]`` table (:func:`scenario_weights`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from flexarm import _core
+from flexarm._core import CareResult
+from flexarm.exceptions import InvalidParameterError
+
+if TYPE_CHECKING:
+    from flexarm.config import Scenario
+
+__all__ = [
+    "CareResult",
+    "GainAnalysis",
+    "LqrComparison",
+    "analyse_gain",
+    "care",
+    "compare_with_paper",
+    "design",
+    "lqr",
+    "modal_table",
+    "paper_weights",
+    "scenario_weights",
+]
+
+
+def _matrix(name: str, value: Any, *, column: bool = False) -> np.ndarray:
+    """``value`` as a 2-D float array: a scalar is 1 x 1, a 1-D array a row (a column if
+    ``column``). Raises InvalidParameterError for anything else."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 2:
+        return value  # the common case, without the checks below
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(
+            f"{name} must be a real matrix (array-like of numbers), got {type(value).__name__}"
+        ) from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1, 1)
+    elif arr.ndim == 1:
+        arr = arr.reshape(-1, 1) if column else arr.reshape(1, -1)
+    elif arr.ndim != 2:
+        raise InvalidParameterError(f"{name} must be 2-D, got an array of shape {arr.shape}")
+    return arr
+
+
+def care(
+    A: Any,
+    B: Any,
+    Q: Any,
+    R: Any,
+    N: Any = None,
+    *,
+    balance: bool = True,
+    scale: bool = True,
+    max_refinement_steps: int = 10,
+    max_residual: float = 1e-6,
+    axis_tolerance: float = 1e-10,
+    rank_tolerance: float = 1e-10,
+) -> CareResult:
+    """Stabilising solution of the continuous algebraic Riccati equation, with diagnostics.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix (units of 1/s for a model in SI units).
+    B : array_like, shape (n, m)
+        Input matrix; a 1-D array of length n is one input.
+    Q : array_like, shape (n, n)
+        Symmetric positive semidefinite state weight.
+    R : array_like, shape (m, m)
+        Symmetric positive definite input weight; a scalar for one input.
+    N : array_like, shape (n, m), optional
+        Cross weight of the cost x^T Q x + 2 x^T N u + u^T R u; [Q N; N^T R] must be >= 0.
+    balance, scale : bool
+        Symplectic balancing and norm scaling of the Hamiltonian (docs/lqr.md, Eq. (5)-(6)).
+    max_refinement_steps : int
+        Newton (Kleinman) steps to try; each is kept only if it lowers the residual.
+    max_residual : float
+        Largest relative residual returned; above it the result is raised as an error.
+    axis_tolerance, rank_tolerance : float
+        Relative tolerances of the imaginary-axis and PBH rank tests (docs/lqr.md, Sec. 4).
+
+    Returns
+    -------
+    CareResult
+        ``X``, ``K``, ``closed_loop_eigenvalues``, ``residual``, ``schur_residual``,
+        ``u11_condition``, ``scaling``, ``refinement_steps``, ``schur_swaps``.
+
+    Raises
+    ------
+    InvalidParameterError
+        Sizes that do not match, non-finite entries, Q or R not symmetric, Q (or
+        [Q N; N^T R]) not positive semidefinite, R not positive definite.
+    NotStabilizableError
+        An eigenvalue of A with Re >= 0 is uncontrollable; the message names it.
+    NotDetectableError
+        A mode on the imaginary axis is not seen by Q; the message names it.
+    NoStabilizingSolutionError
+        The Hamiltonian has eigenvalues on the imaginary axis (to ``axis_tolerance``), U11
+        is singular, the gain does not stabilise, or the residual exceeds ``max_residual``.
+    """
+    # positional: pybind11's keyword matching costs about a microsecond on a 30 us call
+    return _core.solve_care(
+        _matrix("A", A),
+        _matrix("B", B, column=True),
+        _matrix("Q", Q),
+        _matrix("R", R),
+        None if N is None else _matrix("N", N, column=True),
+        balance,
+        scale,
+        max_refinement_steps,
+        max_residual,
+        axis_tolerance,
+        rank_tolerance,
+    )
+
+
+def lqr(A: Any, B: Any, Q: Any, R: Any, N: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous-time LQR gain, in python-control's and MATLAB's order.
+
+    Minimises the integral of x^T Q x + 2 x^T N u + u^T R u (paper Eq. (16)) over
+    x' = A x + B u with u = -K x.
+
+    Parameters
+    ----------
+    A, B, Q, R, N : array_like
+        As for :func:`care`.
+
+    Returns
+    -------
+    K : ndarray, shape (m, n)
+        Optimal gain R^-1 (B^T S + N^T).
+    S : ndarray, shape (n, n)
+        Stabilising solution of the Riccati equation.
+    E : ndarray of complex, shape (n,)
+        Closed-loop eigenvalues eig(A - B K), 1/s.
+
+    Raises
+    ------
+    InvalidParameterError, NotStabilizableError, NotDetectableError, NoStabilizingSolutionError
+        As for :func:`care`.
+    """
+    result = care(A, B, Q, R, N)
+    return np.array(result.K), np.array(result.X), np.array(result.closed_loop_eigenvalues)
+
+
+def paper_weights(
+    n_modes: int = 2, q_positions: float = 10.0, q_velocities: float = 0.0, r: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's LQR weights for the model's block order (paper Sec. 4.2).
+
+    Q = blkdiag(q_positions I_(n+1), q_velocities I_(n+1)) on [theta, q, theta', q'] and
+    R = [[r]]; the defaults are the paper's Q = 10 blkdiag(I_3, 0_3), R = 1.
+
+    Returns
+    -------
+    Q : ndarray, shape (2 (n+1), 2 (n+1))
+    R : ndarray, shape (1, 1)
+    """
+    if not (isinstance(n_modes, int) and n_modes >= 1):
+        raise InvalidParameterError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+    for name, value in (("q_positions", q_positions), ("q_velocities", q_velocities)):
+        if not (np.isfinite(value) and value >= 0):
+            raise InvalidParameterError(f"{name} must be finite and >= 0, got {value}")
+    if not (np.isfinite(r) and r > 0):
+        raise InvalidParameterError(f"r must be finite and > 0, got {r}")
+    k = n_modes + 1
+    q = np.diag(np.r_[np.full(k, float(q_positions)), np.full(k, float(q_velocities))])
+    return q, np.array([[float(r)]])
+
+
+def scenario_weights(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Q and R from the scenario's ``[controllers.lqr]`` table (see :func:`paper_weights`)."""
+    c = scenario.section("controllers")["lqr"]
+    return paper_weights(scenario.n_modes, c["q_positions"], c["q_velocities"], c["r"])
+
+
+def design(scenario: Scenario) -> CareResult:
+    """The LQR design on the scenario's model with the scenario's weights."""
+    q, r = scenario_weights(scenario)
+    model = scenario.model
+    return care(model.A, model.B, q, r)
+
+
+# ---- what a gain does in closed loop (the CLI's `lqr` command and the report) --------------
+
+
+def modal_table(eigenvalues: Any) -> list[dict[str, float]]:
+    """One row per real eigenvalue or conjugate pair (Im >= 0 kept), by ascending modulus.
+
+    Returns
+    -------
+    list of dict
+        ``real`` (1/s), ``imag`` (rad/s), ``natural_frequency_hz`` = |lambda| / 2 pi,
+        ``damped_frequency_hz`` = |Im lambda| / 2 pi and ``damping_ratio`` = -Re lambda / |lambda|
+        (1 for a stable real root, negative for an unstable one).
+    """
+    rows = []
+    for z in sorted(np.asarray(eigenvalues, dtype=complex), key=lambda z: (abs(z), z.imag)):
+        if z.imag < 0:
+            continue
+        modulus = abs(z)
+        rows.append(
+            {
+                "real": float(z.real),
+                "imag": float(z.imag),
+                "natural_frequency_hz": modulus / (2 * math.pi),
+                "damped_frequency_hz": abs(z.imag) / (2 * math.pi),
+                "damping_ratio": float(-z.real / modulus) if modulus > 0 else 0.0,
+            }
+        )
+    return rows
+
+
+@dataclass(frozen=True)
+class GainAnalysis:
+    """A state-feedback gain u = -K x on a model, in continuous time and sampled.
+
+    Attributes
+    ----------
+    K : ndarray, shape (n,)
+        The gain in the model's block order [theta, q, theta', q'].
+    eigenvalues : ndarray of complex
+        eig(A - B K), 1/s.
+    spectral_abscissa : float
+        max Re eig(A - B K), 1/s; < 0 is stable.
+    rate_hz : float
+        The control rate of the sampled loop.
+    sampled_eigenvalues : ndarray of complex
+        eig(Phi - Gamma K) with Phi, Gamma the exact zero-order-hold discretisation (the loop
+        simulate() runs: u_k = -K x(t_k) held over one period).
+    sampled_spectral_radius : float
+        max |eig(Phi - Gamma K)|; < 1 is stable.
+    """
+
+    K: np.ndarray
+    eigenvalues: np.ndarray
+    spectral_abscissa: float
+    rate_hz: float
+    sampled_eigenvalues: np.ndarray
+    sampled_spectral_radius: float
+
+    @property
+    def stable(self) -> bool:
+        return self.spectral_abscissa < 0
+
+    @property
+    def sampled_stable(self) -> bool:
+        return self.sampled_spectral_radius < 1
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "K": self.K,
+            "closed_loop_eigenvalues": self.eigenvalues,
+            "modes": modal_table(self.eigenvalues),
+            "spectral_abscissa": self.spectral_abscissa,
+            "stable": self.stable,
+            "rate_hz": self.rate_hz,
+            "sampled_eigenvalues": self.sampled_eigenvalues,
+            "sampled_spectral_radius": self.sampled_spectral_radius,
+            "sampled_stable": self.sampled_stable,
+        }
+
+
+def analyse_gain(model: Any, K: Any, rate_hz: float) -> GainAnalysis:
+    """Closed-loop eigenvalues of u = -K x on ``model`` and of the same loop sampled at
+    ``rate_hz`` (exact zero-order hold, from the C++ core's ``zoh_discretize``)."""
+    k = np.asarray(K, dtype=float).reshape(-1)
+    A, B = model.A, model.B
+    if k.shape != (A.shape[0],) or not np.all(np.isfinite(k)):
+        raise InvalidParameterError(
+            f"K must be {A.shape[0]} finite numbers (the model's states), got {k.tolist()}"
+        )
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise InvalidParameterError(f"rate_hz must be finite and > 0, got {rate_hz}")
+    continuous = np.linalg.eigvals(A - B @ k[None, :])
+    zoh = _core.zoh_discretize(A, B[:, 0], 1.0 / rate_hz)
+    sampled = np.linalg.eigvals(zoh.Phi - np.outer(zoh.Gamma, k))
+    order = np.argsort(-np.abs(sampled))
+    return GainAnalysis(
+        K=k,
+        eigenvalues=np.array(sorted(continuous, key=lambda z: (abs(z), z.imag))),
+        spectral_abscissa=float(continuous.real.max()),
+        rate_hz=float(rate_hz),
+        sampled_eigenvalues=sampled[order],
+        sampled_spectral_radius=float(np.abs(sampled).max()),
+    )
+
+
+@dataclass(frozen=True)
+class LqrComparison:
+    """The LQR gain designed on a scenario's model beside the paper's printed gain.
+
+    Attributes
+    ----------
+    Q, R : ndarray
+        The weights of the design.
+    result : CareResult
+        The Riccati solution and its diagnostics.
+    designed, paper : GainAnalysis
+        What each gain does on the model (the paper's read in ``paper_order``).
+    paper_printed : ndarray
+        The paper's gain as printed (scenario ``controllers.lqr_paper.gain``).
+    paper_order : str
+        How it is read: 'block' or 'printed' (``controllers.lqr_paper.gain_order``).
+    """
+
+    Q: np.ndarray
+    R: np.ndarray
+    result: CareResult
+    designed: GainAnalysis
+    paper: GainAnalysis
+    paper_printed: np.ndarray
+    paper_order: str
+
+    @property
+    def hub_angle_gain_expected(self) -> float:
+        """sqrt(Q_theta,theta / R): the structural value of K_theta (docs/lqr.md, Sec. 6)."""
+        return math.sqrt(self.Q[0, 0] / self.R[0, 0])
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "Q_diagonal": np.diag(self.Q),
+            "R": self.R,
+            "K": self.designed.K,
+            "K_paper": self.paper.K,
+            "K_paper_printed": self.paper_printed,
+            "K_paper_order": self.paper_order,
+            "closed_loop_eigenvalues": self.designed.eigenvalues,
+            "residual": self.result.residual,
+            "schur_residual": self.result.schur_residual,
+            "u11_condition": self.result.u11_condition,
+            "refinement_steps": self.result.refinement_steps,
+            "hub_angle_gain_expected": self.hub_angle_gain_expected,
+            "designed": self.designed.to_dict(),
+            "paper": self.paper.to_dict(),
+        }
+
+
+def compare_with_paper(
+    scenario: Scenario, Q: np.ndarray | None = None, R: np.ndarray | None = None
+) -> LqrComparison:
+    """Design the LQR gain on the scenario's model (its ``[controllers.lqr]`` weights unless
+    Q and R are given) and analyse it beside the paper's printed gain."""
+    q_default, r_default = scenario_weights(scenario)
+    q = q_default if Q is None else np.asarray(Q, dtype=float)
+    r = r_default if R is None else np.atleast_2d(np.asarray(R, dtype=float))
+    model = scenario.model
+    result = care(model.A, model.B, q, r)
+    rate = scenario.rate_hz
+    paper = scenario.section("controllers")["lqr_paper"]
+    return LqrComparison(
+        Q=q,
+        R=r,
+        result=result,
+        designed=analyse_gain(model, result.K[0], rate),
+        paper=analyse_gain(model, scenario.paper_lqr_gain(), rate),
+        paper_printed=np.asarray(paper["gain"], dtype=float),
+        paper_order=str(paper["gain_order"]),
+    )

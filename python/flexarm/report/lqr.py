@@ -1,0 +1,159 @@
+"""The report's LQR section (docs/lqr.md): the gain designed on this model by flexarm's Riccati
+solver beside the paper's printed gain, what each does in closed loop, continuous and sampled."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from flexarm.config import state_names, to_block_order
+from flexarm.lqr import GainAnalysis, analyse_gain, compare_with_paper, modal_table
+from flexarm.report.context import ReportContext
+from flexarm.report.document import FigureBlock, Paragraph, Section, Table
+from flexarm.simulation import Trajectory, run
+
+__all__ = ["lqr_section"]
+
+
+def _modes_rows(name: str, gain: GainAnalysis) -> list[list[str]]:
+    return [
+        [
+            name,
+            f"{m['real']:.4g}",
+            f"{m['imag']:.4g}",
+            f"{m['natural_frequency_hz']:.4g}",
+            f"{m['damping_ratio']:.4f}",
+        ]
+        for m in modal_table(gain.eigenvalues)
+    ]
+
+
+def _verdict(gain: GainAnalysis) -> str:
+    continuous = "stable" if gain.stable else "**unstable**"
+    sampled = "stable" if gain.sampled_stable else "**unstable**"
+    return (
+        f"{continuous} in continuous time (spectral abscissa {gain.spectral_abscissa:.4g} 1/s), "
+        f"{sampled} sampled at {gain.rate_hz:g} Hz (spectral radius "
+        f"{gain.sampled_spectral_radius:.6f})"
+    )
+
+
+def _figure(designed: Trajectory, paper: Trajectory | None, open_loop: Trajectory | None) -> Figure:
+    fig = Figure(figsize=(11, 3.8), layout="constrained")
+    axes = fig.subplots(1, 2)
+    for ax, attr, ylabel in (
+        (axes[0], "theta", "hub angle θ (rad)"),
+        (axes[1], "tip_deflection", "tip deflection w(L, t) (m)"),
+    ):
+        if open_loop is not None:
+            ax.plot(
+                open_loop.time, getattr(open_loop, attr), color="0.7", lw=0.9, label="open loop"
+            )
+        ax.plot(designed.time, getattr(designed, attr), lw=1.2, label="LQR designed here")
+        if paper is not None:
+            y = np.array(getattr(paper, attr), dtype=float)
+            limit = 3 * np.abs(getattr(designed, attr)).max() + 1e-12
+            beyond = np.flatnonzero(~(np.abs(y) <= limit))
+            text = "paper's gain"
+            if beyond.size:  # drawn until it leaves the axes (3x the designed peak)
+                y[beyond[0] :] = np.nan
+                text += f" (leaves the axes at t = {paper.time[beyond[0]]:.3f} s)"
+            ax.plot(paper.time, y, lw=1.0, ls="--", label=text)
+        ax.set(xlabel="time (s)", ylabel=ylabel)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def lqr_section(ctx: ReportContext) -> Section:
+    s = ctx.scenario
+    ctx.progress("  LQR design and closed-loop analysis")
+    c = compare_with_paper(s)
+    r = c.result
+    names = state_names(s.n_modes)
+    other_order = "printed" if c.paper_order == "block" else "block"
+    other = analyse_gain(s.model, _read(c.paper_printed, other_order, s.n_modes), s.rate_hz)
+    gain_rows = [
+        [name, f"{k:.5g}", f"{kp:.5g}", f"{ko:.5g}"]
+        for name, k, kp, ko in zip(names, c.designed.K, c.paper.K, other.K, strict=True)
+    ]
+    modes_rows = (
+        _modes_rows("designed", c.designed)
+        + _modes_rows(f"paper, {c.paper_order}", c.paper)
+        + _modes_rows(f"paper, {other_order}", other)
+    )
+    designed_traj = run(s, "lqr")
+    paper_traj = ctx.trajectories.get("lqr-paper")
+    blocks: list[Paragraph | Table | FigureBlock] = [
+        Paragraph(
+            "Paper Sec. 4.2 designs its LQR gain in MATLAB with Q = 10 blkdiag(I₃, 0) and R = 1. "
+            "Here the gain is designed on this model by flexarm's own solver of the continuous "
+            "algebraic Riccati equation (Laub's Hamiltonian Schur method in the C++ core, "
+            "docs/lqr.md) with the scenario's `[controllers.lqr]` weights "
+            f"(Q = diag({', '.join(f'{v:g}' for v in np.diag(c.Q))}), R = {c.R[0, 0]:g}): "
+            f"relative residual {r.residual:.1e} (Schur solution {r.schur_residual:.1e}, "
+            f"{r.refinement_steps} refinement step(s)), cond(U₁₁) = {r.u11_condition:.3g}. "
+            "`python -m flexarm lqr` prints the same."
+        ),
+        Paragraph(
+            f"**K_θ = {c.designed.K[0]:.5g} = √(Q_θθ / R) = {c.hub_angle_gain_expected:.5g} "
+            "for a structural reason**, the same for any model of the free hub: A e_θ = 0 (no "
+            "stiffness acts on the rigid rotation), so e_θᵀ (Riccati equation) e_θ reduces to "
+            "(Bᵀ X e_θ)² = R Q_θθ, and stability makes K_θ > 0 (docs/lqr.md, Sec. 6). That is "
+            "why the paper's first entry, 3.1623 = √10, is reproduced exactly. The other "
+            "entries depend on what the paper leaves open (mode normalisation and sign, damping, "
+            "the units of q_i, which the weight 10 on q_i depends on) and on the order of its "
+            "state vector; they are not expected to agree, and they do not (docs/lqr.md, Sec. 7)."
+        ),
+        Table(
+            [
+                "state",
+                "designed K",
+                f"paper K read as `{c.paper_order}`",
+                f"paper K read as `{other_order}`",
+            ],
+            gain_rows,
+            f"Gains in the model's state order; the paper prints "
+            f"{', '.join(f'{v:g}' for v in c.paper_printed)}. The scenario reads it as "
+            f"`{c.paper_order}` (controllers.lqr_paper.gain_order).",
+        ),
+        Paragraph(
+            f"Designed gain: {_verdict(c.designed)}. Paper's gain read as `{c.paper_order}`: "
+            f"{_verdict(c.paper)}. Read as `{other_order}`: {_verdict(other)}."
+        ),
+        Table(
+            ["gain", "Re λ (1/s)", "Im λ (rad/s)", "f_n (Hz)", "damping ratio ζ"],
+            modes_rows,
+            "Closed-loop eigenvalues of A - B K, one row per real root or conjugate pair; "
+            "f_n = |λ| / 2π, ζ = -Re λ / |λ| (negative: growing).",
+        ),
+        FigureBlock(
+            "lqr_response.png",
+            _figure(designed_traj, paper_traj, ctx.trajectories.get("open")),
+            f"The scenario's initial state under the designed gain and the paper's gain (read "
+            f"as `{c.paper_order}`), simulated at {s.rate_hz:g} Hz.",
+        ),
+    ]
+    metrics = {
+        "lqr": {
+            **c.to_dict(),
+            "paper_other_order": other_order,
+            "paper_other_order_gain": other.to_dict(),
+            "designed_max_abs_u_Nm": float(np.abs(designed_traj.control).max()),
+        }
+    }
+    if not math.isfinite(r.residual):  # pragma: no cover - solve_care raises instead
+        raise AssertionError("non-finite residual")
+    return Section("lqr", "LQR: the gain designed on this model and the paper's", blocks, metrics)
+
+
+def _read(printed: np.ndarray, order: str, n_modes: int) -> np.ndarray:
+    """The paper's 6-entry gain read in ``order``, padded with zeros for modes beyond 2."""
+    if printed.size == 2 * (n_modes + 1):
+        return to_block_order(printed, order, n_modes)
+    two = to_block_order(printed, order, 2)
+    out = np.zeros(2 * (n_modes + 1))
+    out[0:3] = two[0:3]
+    out[n_modes + 1 : n_modes + 4] = two[3:6]
+    return out

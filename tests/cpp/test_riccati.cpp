@@ -1,0 +1,439 @@
+#include "flexarm/control/riccati.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "flexarm/core/error.hpp"
+#include "flexarm/model/amm_model.hpp"
+
+namespace {
+
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using flexarm::CareOptions;
+using flexarm::solve_care;
+
+// The CARE residual, written out again here so that the test does not trust the solver's own.
+double residual_norm(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                     const MatrixXd& N, const MatrixXd& X) {
+  const MatrixXd F = X * B + N;
+  const MatrixXd res = A.transpose() * X + X * A - F * R.inverse() * F.transpose() + Q;
+  return res.norm() / (2 * (A.transpose() * X).norm() + Q.norm() +
+                       (F * R.inverse() * F.transpose()).norm());
+}
+
+MatrixXd random_matrix(std::mt19937& gen, int rows, int cols) {
+  std::normal_distribution<double> dist;
+  MatrixXd M(rows, cols);
+  for (int j = 0; j < cols; ++j)
+    for (int i = 0; i < rows; ++i) M(i, j) = dist(gen);
+  return M;
+}
+
+template <class F>
+std::string message_of(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SolveCare, DoubleIntegratorHasTheKnownGain) {
+  // x'' = u, Q = I, R = 1: K = [1, sqrt(3)], X = [[sqrt3, 1], [1, sqrt3]] (Drake's test).
+  MatrixXd A(2, 2), B(2, 1);
+  A << 0, 1, 0, 0;
+  B << 0, 1;
+  const auto r = solve_care(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  EXPECT_NEAR(r.K(0, 0), 1.0, 1e-14);
+  EXPECT_NEAR(r.K(0, 1), std::sqrt(3.0), 1e-14);
+  EXPECT_NEAR(r.X(0, 0), std::sqrt(3.0), 1e-14);
+  EXPECT_NEAR(r.X(0, 1), 1.0, 1e-14);
+  EXPECT_NEAR(r.X(1, 0), 1.0, 1e-14);
+  EXPECT_NEAR(r.X(1, 1), std::sqrt(3.0), 1e-14);
+  // eig(A - B K) = roots of s^2 + sqrt(3) s + 1 = -sqrt(3)/2 +- j/2.
+  ASSERT_EQ(r.closed_loop_eigenvalues.size(), 2);
+  for (const auto& e : r.closed_loop_eigenvalues) {
+    EXPECT_NEAR(e.real(), -std::sqrt(3.0) / 2, 1e-14);
+    EXPECT_NEAR(std::abs(e.imag()), 0.5, 1e-14);
+  }
+  EXPECT_LT(r.residual, 1e-15);
+  EXPECT_GE(r.u11_condition, 1.0);
+}
+
+TEST(SolveCare, ScalarCasesByHand) {
+  // 2 a X - b^2 X^2 / r + q = 0: X = (a r + sqrt(a^2 r^2 + b^2 q r)) / b^2, pole -sqrt(a^2 + b^2 q / r).
+  for (double a : {-3.0, -0.5, 0.0, 0.5, 2.0, 1e3}) {
+    for (double b : {0.01, 1.0, 7.0}) {
+      for (double q : {0.0, 1e-4, 1.0, 1e6}) {
+        for (double rr : {1e-3, 1.0, 50.0}) {
+          if (a >= 0.0 && q == 0.0 && a == 0.0) continue;  // undetectable at 0: tested below
+          const double x = (a * rr + std::sqrt(a * a * rr * rr + b * b * q * rr)) / (b * b);
+          const auto r = solve_care(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b),
+                                    MatrixXd::Constant(1, 1, q), MatrixXd::Constant(1, 1, rr));
+          // X = 0 exactly for a stable a with q = 0: measure the error against |a| r / b^2.
+          const double scale = std::max(std::abs(x), std::abs(a) * rr / (b * b));
+          EXPECT_NEAR(r.X(0, 0), x, 1e-13 * scale) << a << " " << b << " " << q << " " << rr;
+          EXPECT_NEAR(r.K(0, 0), b * x / rr, 1e-13 * b * scale / rr);
+          EXPECT_NEAR(r.closed_loop_eigenvalues(0).real(), -std::sqrt(a * a + b * b * q / rr),
+                      1e-12 * std::sqrt(a * a + b * b * q / rr));
+        }
+      }
+    }
+  }
+}
+
+TEST(SolveCare, ScalarWithCrossTermByHand) {
+  // With N: a~ = a - b n / r, q~ = q - n^2 / r; X = (a~ r + sqrt(a~^2 r^2 + b^2 q~ r)) / b^2,
+  // K = (b X + n) / r.
+  const double a = 1.5, b = 2.0, q = 3.0, rr = 0.5, nn = 0.8;
+  const double at = a - b * nn / rr, qt = q - nn * nn / rr;
+  const double x = (at * rr + std::sqrt(at * at * rr * rr + b * b * qt * rr)) / (b * b);
+  const auto r = solve_care(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b),
+                            MatrixXd::Constant(1, 1, q), MatrixXd::Constant(1, 1, rr),
+                            MatrixXd::Constant(1, 1, nn));
+  EXPECT_NEAR(r.X(0, 0), x, 1e-14 * x);
+  EXPECT_NEAR(r.K(0, 0), (b * x + nn) / rr, 1e-14 * x);
+}
+
+TEST(SolveCare, RandomSystemsSatisfyTheEquation) {
+  std::mt19937 gen(42);
+  // Single-input random systems of order 25 and more are numerically uncontrollable (||X|| ~
+  // 1e12 and beyond); they get more inputs here.
+  for (int n : {1, 2, 3, 6, 10, 25}) {
+    for (int m : {n < 20 ? 1 : 4, n < 20 ? 3 : 7}) {
+      const MatrixXd A = random_matrix(gen, n, n);
+      const MatrixXd B = random_matrix(gen, n, m);
+      const MatrixXd C = random_matrix(gen, n, n);
+      const MatrixXd Q = C.transpose() * C;
+      const MatrixXd Rf = random_matrix(gen, m, m);
+      const MatrixXd R = Rf.transpose() * Rf + MatrixXd::Identity(m, m);
+      const auto r = solve_care(A, B, Q, R);
+      // The attainable residual grows with the conditioning (||X|| ~ 1e7 for 6 states, 1 input).
+      const double bound = r.u11_condition < 1e6 ? 1e-13 : 1e-11;
+      EXPECT_LT(residual_norm(A, B, Q, R, MatrixXd::Zero(n, m), r.X), bound) << n << " " << m;
+      EXPECT_LT(r.residual, bound);
+      EXPECT_LE(r.residual, r.schur_residual);
+      EXPECT_LT((r.X - r.X.transpose()).norm(), 1e-15 * r.X.norm());
+      // K = R^-1 B^T X, A - B K stable and the eigenvalues reported are its eigenvalues.
+      EXPECT_LT((r.K - R.ldlt().solve(B.transpose() * r.X)).norm(), 1e-12 * r.K.norm());
+      const Eigen::VectorXcd e = (A - B * r.K).eigenvalues();
+      EXPECT_LT(e.real().maxCoeff(), 0.0);
+      EXPECT_NEAR(e.real().sum(), r.closed_loop_eigenvalues.real().sum(),
+                  1e-10 * e.cwiseAbs().sum());
+      // With Q > 0 the stabilising X is positive definite.
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<MatrixXd>(r.X).eigenvalues()(0), 0.0);
+    }
+  }
+}
+
+TEST(SolveCare, CrossTermMatchesTheEquivalentProblemWithoutIt) {
+  // u = v - R^-1 N^T x turns the cost with N into one without: X is the same, K shifts.
+  std::mt19937 gen(7);
+  const int n = 5, m = 2;
+  const MatrixXd A = random_matrix(gen, n, n);
+  const MatrixXd B = random_matrix(gen, n, m);
+  const MatrixXd N = 0.3 * random_matrix(gen, n, m);
+  const MatrixXd R = MatrixXd::Identity(m, m) * 2.0;
+  const MatrixXd C = random_matrix(gen, n, n);
+  const MatrixXd Q = C.transpose() * C + N * R.inverse() * N.transpose();
+  const auto with_n = solve_care(A, B, Q, R, N);
+  const MatrixXd Ft = R.inverse() * N.transpose();
+  const auto without = solve_care(A - B * Ft, B, Q - N * R.inverse() * N.transpose(), R);
+  EXPECT_LT((with_n.X - without.X).norm(), 1e-12 * without.X.norm());
+  EXPECT_LT((with_n.K - (without.K + Ft)).norm(), 1e-12 * with_n.K.norm());
+  EXPECT_LT(residual_norm(A, B, Q, R, N, with_n.X), 1e-13);
+}
+
+TEST(SolveCare, StateScalingGivesTheTransformedSolution) {
+  // x = T z with T = diag(10^k): the solution transforms as X_z = T^T X T. Balancing and
+  // scaling must keep it accurate though the entries span 16 decades.
+  std::mt19937 gen(3);
+  const int n = 6;
+  const MatrixXd A = random_matrix(gen, n, n);
+  const MatrixXd B = random_matrix(gen, n, 1);
+  const MatrixXd Q = MatrixXd::Identity(n, n);
+  const MatrixXd R = MatrixXd::Identity(1, 1);
+  VectorXd t(n);
+  t << 1e-4, 1e-2, 1.0, 1e2, 1e3, 1e4;
+  const MatrixXd Az = t.cwiseInverse().asDiagonal() * A * t.asDiagonal();
+  const MatrixXd Bz = t.cwiseInverse().asDiagonal() * B;
+  const MatrixXd Qz = t.asDiagonal() * Q * t.asDiagonal();
+  const auto x = solve_care(A, B, Q, R);
+  const auto z = solve_care(Az, Bz, Qz, R);
+  const MatrixXd expected = t.asDiagonal() * x.X * t.asDiagonal();
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      EXPECT_NEAR(z.X(i, j), expected(i, j), 1e-10 * std::sqrt(expected(i, i) * expected(j, j)));
+  EXPECT_LT(z.residual, 1e-13);
+}
+
+TEST(SolveCare, WidelyDifferentNormsOfQAndGAreScaled) {
+  MatrixXd A(2, 2), B(2, 1);
+  A << 0, 1, 0, 0;
+  B << 0, 1e-4;
+  const auto r = solve_care(A, B, 1e8 * MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  EXPECT_NE(r.scaling, 1.0);
+  EXPECT_EQ(std::exp2(std::round(std::log2(r.scaling))), r.scaling);  // a power of 2
+  EXPECT_LT(r.residual, 1e-14);
+}
+
+TEST(SolveCare, HubAngleGainIsSqrtOfItsWeightOnThePaperModel) {
+  // docs/lqr.md, Sec. 6: A e_theta = 0 makes e_theta^T (ARE) e_theta read (B^T X e_theta)^2 = R
+  // Q_theta,theta, so K_theta = sqrt(Q_00 / R) whatever the other weights are.
+  std::mt19937 gen(11);
+  for (int modes : {1, 2, 4}) {
+    const flexarm::AmmModel model(flexarm::BeamParameters{},
+                                  flexarm::AmmOptions{modes, flexarm::ModeNormalization::UnitTip,
+                                                      flexarm::Damping{}});
+    const auto& ss = model.state_space();
+    const int n = model.n_states();
+    MatrixXd Q = MatrixXd::Zero(n, n);
+    Q.topLeftCorner(modes + 1, modes + 1).setIdentity();
+    Q *= 10.0;
+    const auto paper = solve_care(ss.A, ss.B, Q, MatrixXd::Identity(1, 1));
+    EXPECT_NEAR(paper.K(0, 0), std::sqrt(10.0), 1e-10) << modes;
+    const MatrixXd C = random_matrix(gen, n, n);
+    const MatrixXd Qr = C.transpose() * C;
+    const double rr = 0.37;
+    const auto random = solve_care(ss.A, ss.B, Qr, MatrixXd::Constant(1, 1, rr));
+    EXPECT_NEAR(random.K(0, 0), std::sqrt(Qr(0, 0) / rr), 1e-8 * std::sqrt(Qr(0, 0) / rr));
+  }
+}
+
+TEST(SolveCare, BadSizesAreNamed) {
+  const MatrixXd I2 = MatrixXd::Identity(2, 2), I1 = MatrixXd::Identity(1, 1);
+  const MatrixXd B = MatrixXd::Ones(2, 1);
+  EXPECT_THROW(solve_care(MatrixXd::Ones(2, 3), B, I2, I1), flexarm::InvalidArgument);
+  EXPECT_THROW(solve_care(MatrixXd(0, 0), MatrixXd(0, 1), MatrixXd(0, 0), I1),
+               flexarm::InvalidArgument);
+  EXPECT_THROW(solve_care(I2, MatrixXd::Ones(3, 1), I2, I1), flexarm::InvalidArgument);
+  EXPECT_THROW(solve_care(I2, MatrixXd::Ones(2, 0), I2, MatrixXd(0, 0)), flexarm::InvalidArgument);
+  EXPECT_NE(message_of([&] { solve_care(I2, B, MatrixXd::Identity(3, 3), I1); }).find("Q must be 2 x 2"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { solve_care(I2, B, I2, I2); }).find("R must be 1 x 1"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { solve_care(I2, B, I2, I1, MatrixXd::Ones(1, 2)); })
+                .find("N must be 2 x 1"),
+            std::string::npos);
+}
+
+TEST(SolveCare, NonFiniteEntriesAreNamed) {
+  const MatrixXd I2 = MatrixXd::Identity(2, 2), I1 = MatrixXd::Identity(1, 1);
+  const MatrixXd B = MatrixXd::Ones(2, 1);
+  MatrixXd bad = I2;
+  bad(1, 0) = NAN;
+  EXPECT_NE(message_of([&] { solve_care(bad, B, I2, I1); }).find("A[1, 0] must be finite"),
+            std::string::npos);
+  MatrixXd bad_b = B;
+  bad_b(0, 0) = INFINITY;
+  EXPECT_THROW(solve_care(I2, bad_b, I2, I1), flexarm::InvalidArgument);
+  EXPECT_THROW(solve_care(I2, B, bad, I1), flexarm::InvalidArgument);
+  EXPECT_THROW(solve_care(I2, B, I2, MatrixXd::Constant(1, 1, NAN)), flexarm::InvalidArgument);
+  EXPECT_THROW(solve_care(I2, B, I2, I1, MatrixXd::Constant(2, 1, NAN)), flexarm::InvalidArgument);
+}
+
+TEST(SolveCare, WeightsMustBeSymmetricAndDefinite) {
+  const MatrixXd I2 = MatrixXd::Identity(2, 2), I1 = MatrixXd::Identity(1, 1);
+  const MatrixXd B = MatrixXd::Ones(2, 1);
+  MatrixXd asym = I2;
+  asym(0, 1) = 0.5;
+  EXPECT_NE(message_of([&] { solve_care(I2, B, asym, I1); }).find("Q must be symmetric"),
+            std::string::npos);
+  MatrixXd indefinite(2, 2);
+  indefinite << 1, 0, 0, -1e-3;
+  EXPECT_NE(message_of([&] { solve_care(-I2, B, indefinite, I1); })
+                .find("Q must be symmetric positive semidefinite"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { solve_care(-I2, B, I2, MatrixXd::Zero(1, 1)); })
+                .find("R must be symmetric positive definite"),
+            std::string::npos);
+  EXPECT_THROW(solve_care(-I2, B, I2, -I1), flexarm::InvalidArgument);
+  MatrixXd R2(2, 2);
+  R2 << 1, 2, 0, 1;
+  EXPECT_NE(message_of([&] { solve_care(-I2, MatrixXd::Ones(2, 2), I2, R2); })
+                .find("R must be symmetric"),
+            std::string::npos);
+  // [Q N; N^T R] indefinite although Q and R are fine.
+  EXPECT_NE(message_of([&] { solve_care(-I2, B, I2, I1, MatrixXd::Constant(2, 1, 2.0)); })
+                .find("[Q N; N^T R] must be positive semidefinite"),
+            std::string::npos);
+}
+
+TEST(SolveCare, UnstabilizableModeIsNamed) {
+  MatrixXd A(2, 2), B(2, 1);
+  A << 0.3, 0, 0, -1;
+  B << 0, 1;
+  const std::string message = message_of([&] {
+    solve_care(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  });
+  EXPECT_NE(message.find("not stabilizable"), std::string::npos) << message;
+  EXPECT_NE(message.find("eigenvalue 0.3"), std::string::npos) << message;
+  EXPECT_THROW(solve_care(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1)),
+               flexarm::NotStabilizable);
+  // Two identical modes and one input that drives both alike: the PBH rank test (not an
+  // eigenvector test) sees that a combination of them is uncontrollable.
+  EXPECT_THROW(solve_care(MatrixXd::Identity(2, 2), MatrixXd::Ones(2, 1),
+                          MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1)),
+               flexarm::NotStabilizable);
+  // A stable uncontrollable mode is fine (stabilizable, not controllable).
+  A(0, 0) = -0.3;
+  const auto r = solve_care(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  EXPECT_LT(r.residual, 1e-14);
+  EXPECT_NEAR(r.X(0, 0), 1.0 / 0.6, 1e-14);  // the Lyapunov equation of the free mode
+}
+
+TEST(SolveCare, UndetectableModeOnTheImaginaryAxisIsNamed) {
+  MatrixXd A(2, 2), B(2, 1);
+  A << 0, 2, -2, 0;  // undamped oscillator at 2 rad/s, not weighted
+  B << 0, 1;
+  const std::string message = message_of([&] {
+    solve_care(A, B, MatrixXd::Zero(2, 2), MatrixXd::Identity(1, 1));
+  });
+  EXPECT_NE(message.find("undetectable mode on the imaginary axis"), std::string::npos);
+  EXPECT_NE(message.find("2j"), std::string::npos) << message;
+  EXPECT_THROW(solve_care(A, B, MatrixXd::Zero(2, 2), MatrixXd::Identity(1, 1)),
+               flexarm::NotDetectable);
+  // An unobservable but stable mode off the axis is fine.
+  EXPECT_NO_THROW(solve_care(-MatrixXd::Identity(2, 2), B, MatrixXd::Zero(2, 2),
+                             MatrixXd::Identity(1, 1)));
+  // Weight on position only still sees the oscillator.
+  MatrixXd Q = MatrixXd::Zero(2, 2);
+  Q(0, 0) = 1;
+  EXPECT_NO_THROW(solve_care(A, B, Q, MatrixXd::Identity(1, 1)));
+}
+
+TEST(SolveCare, HamiltonianEigenvaluesOnTheAxisAreRefused) {
+  // Weights 30 decades apart: scaling (or balancing) makes the problem well posed (X = sqrt(q) = 1e-15) ...
+  const MatrixXd zero = MatrixXd::Zero(1, 1), one = MatrixXd::Identity(1, 1);
+  const auto r = solve_care(zero, one, MatrixXd::Constant(1, 1, 1e-30), one);
+  EXPECT_NEAR(r.X(0, 0), 1e-15, 1e-28);
+  // ... without it the Hamiltonian's eigenvalues +-1e-15 are on the axis to the tolerance.
+  CareOptions no_scaling;  // balancing alone would scale this problem just as well
+  no_scaling.scale = false;
+  no_scaling.balance = false;
+  const std::string message = message_of([&] {
+    solve_care(zero, one, MatrixXd::Constant(1, 1, 1e-30), one, std::nullopt, no_scaling);
+  });
+  EXPECT_NE(message.find("imaginary axis"), std::string::npos) << message;
+  EXPECT_THROW(solve_care(zero, one, MatrixXd::Constant(1, 1, 1e-30), one, std::nullopt,
+                          no_scaling),
+               flexarm::NoStabilizingSolution);
+  // An undamped oscillator that B barely reaches passes the PBH test but not this one.
+  MatrixXd A(2, 2), B(2, 1);
+  A << 0, 1, -1, 0;
+  B << 0, 1e-12;
+  EXPECT_THROW(solve_care(A, B, MatrixXd::Identity(2, 2), one), flexarm::NoStabilizingSolution);
+  CareOptions bad;
+  bad.max_refinement_steps = -1;
+  EXPECT_THROW(solve_care(A, B, MatrixXd::Identity(2, 2), one, std::nullopt, bad),
+               flexarm::InvalidArgument);
+}
+
+TEST(CareResidual, MatchesTheDefinition) {
+  std::mt19937 gen(5);
+  const MatrixXd A = random_matrix(gen, 4, 4), B = random_matrix(gen, 4, 2);
+  const MatrixXd C = random_matrix(gen, 4, 4), Xr = random_matrix(gen, 4, 4);
+  const MatrixXd Q = C.transpose() * C, X = Xr + Xr.transpose();
+  const MatrixXd R = 3.0 * MatrixXd::Identity(2, 2), N = random_matrix(gen, 4, 2);
+  EXPECT_NEAR(flexarm::care_residual(A, B, Q, R, N, X), residual_norm(A, B, Q, R, N, X), 1e-14);
+  EXPECT_THROW(flexarm::care_residual(A, B, Q, R, N, MatrixXd::Ones(3, 3)),
+               flexarm::InvalidArgument);
+}
+
+TEST(ReorderSchur, StableEigenvaluesComeFirstAndTheFactorisationHolds) {
+  std::mt19937 gen(1);
+  for (int n : {1, 2, 5, 12, 30}) {
+    const MatrixXd M = random_matrix(gen, n, n);
+    Eigen::ComplexSchur<MatrixXd> schur(M);
+    MatrixXcd T = schur.matrixT(), U = schur.matrixU();
+    int swaps = 0;
+    const int stable = flexarm::detail::reorder_schur_stable_first(T, U, swaps);
+    int expected = 0;
+    for (int k = 0; k < n; ++k) expected += schur.matrixT()(k, k).real() < 0.0;
+    EXPECT_EQ(stable, expected);
+    for (int k = 0; k < n; ++k) EXPECT_EQ(T(k, k).real() < 0.0, k < stable) << n << " " << k;
+    EXPECT_LT((U * T * U.adjoint() - M.cast<std::complex<double>>()).norm(), 1e-13 * M.norm());
+    EXPECT_LT((U.adjoint() * U - MatrixXcd::Identity(n, n)).norm(), 1e-13);
+    EXPECT_EQ(T.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0);
+    EXPECT_LE(swaps, n * n / 4);
+  }
+}
+
+TEST(HessenbergQr, RealSchurFormMatchesEigensEigenvalues) {
+  std::mt19937 gen(4);
+  for (int n : {1, 2, 3, 7, 12, 30}) {
+    const MatrixXd M = random_matrix(gen, n, n);
+    MatrixXd H = M, Z;
+    flexarm::detail::hessenberg_reduce(H, &Z);
+    for (int j = 0; j < n; ++j)
+      for (int i = j + 2; i < n; ++i) EXPECT_EQ(H(i, j), 0.0);
+    EXPECT_LT((Z * H * Z.transpose() - M).norm(), 1e-13 * M.norm());
+    ASSERT_TRUE(flexarm::detail::hessenberg_qr(H, &Z));
+    EXPECT_LT((Z * H * Z.transpose() - M).norm(), 1e-13 * M.norm());
+    EXPECT_LT((Z.transpose() * Z - MatrixXd::Identity(n, n)).norm(), 1e-13);
+    for (int j = 0; j < n; ++j)  // quasi-triangular: no two consecutive subdiagonals
+      for (int i = j + 1; i < n; ++i)
+        if (i > j + 1 || (j > 0 && H(j, j - 1) != 0.0)) {
+          EXPECT_EQ(H(i, j), 0.0) << n;
+        }
+    const Eigen::VectorXcd expected = M.eigenvalues();
+    const Eigen::VectorXcd got = flexarm::detail::eigenvalues(M, "M");
+    for (int i = 0; i < n; ++i) {
+      EXPECT_LT((got.array() - expected(i)).abs().minCoeff(), 1e-12 * M.norm()) << n;
+    }
+  }
+}
+
+TEST(RealToComplexSchur, TriangularisesTheTwoByTwoBlocks) {
+  std::mt19937 gen(2);
+  for (int n : {1, 2, 3, 8, 21}) {
+    const MatrixXd M = random_matrix(gen, n, n);
+    const Eigen::RealSchur<MatrixXd> schur(M);
+    MatrixXcd T = schur.matrixT().cast<std::complex<double>>();
+    MatrixXcd U = schur.matrixU().cast<std::complex<double>>();
+    flexarm::detail::real_to_complex_schur(T, U);
+    EXPECT_EQ(T.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0);
+    EXPECT_LT((U * T * U.adjoint() - M.cast<std::complex<double>>()).norm(), 1e-13 * M.norm());
+    EXPECT_LT((U.adjoint() * U - MatrixXcd::Identity(n, n)).norm(), 1e-13);
+    // The diagonal holds the eigenvalues: each of EigenSolver's is on it.
+    const Eigen::VectorXcd expected = M.eigenvalues();
+    for (int i = 0; i < n; ++i) {
+      EXPECT_LT((T.diagonal().array() - expected(i)).abs().minCoeff(), 1e-12 * M.norm()) << n;
+    }
+  }
+}
+
+TEST(SolveLyapunov, SatisfiesTheEquation) {
+  std::mt19937 gen(9);
+  const int n = 8;
+  const MatrixXd A = random_matrix(gen, n, n) - 4.0 * MatrixXd::Identity(n, n);
+  const MatrixXd Cr = random_matrix(gen, n, n);
+  const MatrixXd C = Cr + Cr.transpose();
+  const MatrixXd X = flexarm::detail::solve_lyapunov(A, C);
+  EXPECT_LT((A.transpose() * X + X * A + C).norm(), 1e-13 * C.norm() * 10);
+  EXPECT_THROW(flexarm::detail::solve_lyapunov(MatrixXd::Zero(2, 2), MatrixXd::Identity(2, 2)),
+               flexarm::NumericalError);
+}
+
+TEST(BalancingScaling, EqualisesRowAndColumnNormsWithPowersOfTwo) {
+  MatrixXd M(3, 3);
+  M << 1, 1e6, 1e12, 1e-6, 1, 1e6, 1e-12, 1e-6, 1;
+  const VectorXd d = flexarm::detail::balancing_scaling(M);
+  const MatrixXd Mb = d.cwiseInverse().asDiagonal() * M * d.asDiagonal();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(std::exp2(std::round(std::log2(d(i)))), d(i));
+    const double c = Mb.col(i).cwiseAbs().sum() - std::abs(Mb(i, i));
+    const double r = Mb.row(i).cwiseAbs().sum() - std::abs(Mb(i, i));
+    EXPECT_LT(std::max(c, r) / std::min(c, r), 10.0);
+  }
+}
+
+}  // namespace
