@@ -15,7 +15,7 @@ CMAKE := $(VENV)/bin/cmake
 SOURCES := $(shell find cpp python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 CPP_TEST_SOURCES := $(shell find tests/cpp examples -type f 2>/dev/null)
 
-.PHONY: report test test-cpp test-python bench system-packages clean
+.PHONY: report test test-cpp test-python bench stubs system-packages clean
 
 report: $(BUILD)/.installed
 	$(PY) -m flexarm report $(REPORT_ARGS)
@@ -30,6 +30,12 @@ test-python: $(BUILD)/.installed
 
 bench: $(BUILD)/.installed $(BUILD)/cpp/.built
 	$(PY) bench/run.py --build-dir $(BUILD)/cpp
+
+# Regenerate the type stubs of the compiled module after a change to python/bindings/.
+stubs: $(BUILD)/.installed
+	$(PY) -m pip install -q pybind11-stubgen
+	cd $(BUILD) && $(abspath $(PY)) -m pybind11_stubgen flexarm._core -o stubs
+	cp $(BUILD)/stubs/flexarm/_core.pyi python/flexarm/_core.pyi
 
 system-packages:
 	@bash .ci/system-packages.sh

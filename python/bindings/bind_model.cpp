@@ -85,7 +85,7 @@ damping : Damping
                                               damping});
            }),
            py::arg("beam"), py::arg("n_modes") = 2, py::arg("normalization") = "unit_tip",
-           py::arg("damping") = Damping{})
+           py::arg_v("damping", Damping{}, "Damping.stiffness_ratio(0.01)"))
       .def_property_readonly("beam", &AmmModel::beam)
       .def_property_readonly("n_modes", &AmmModel::n_modes)
       .def_property_readonly("n_states", &AmmModel::n_states)

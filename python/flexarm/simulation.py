@@ -186,13 +186,22 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
 
 
 def run(scenario: Scenario, controller: str) -> Trajectory:
-    """Simulate ``controller`` on the scenario's model from its initial state."""
-    result = _core.simulate(
-        scenario.model,
-        make_controller(scenario, controller),
-        scenario.initial_state,
-        **_options(scenario),
-    )
+    """Simulate ``controller`` on the scenario's model from its initial state.
+
+    Raises
+    ------
+    NumericalError
+        If the run diverges; the message names the controller as the scenario calls it.
+    """
+    try:
+        result = _core.simulate(
+            scenario.model,
+            make_controller(scenario, controller),
+            scenario.initial_state,
+            **_options(scenario),
+        )
+    except NumericalError as err:
+        raise NumericalError(f"controller {controller}: {err}") from None
     return Trajectory(
         controller,
         scenario.n_modes,

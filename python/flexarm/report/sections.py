@@ -8,8 +8,8 @@ from collections.abc import Callable
 from flexarm.report.context import ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
 from flexarm.report.fidelity import convergence_section, verification_section
-from flexarm.report.lqr import lqr_section
 from flexarm.report.figures import label, reduction_bar_figure, response_figure
+from flexarm.report.lqr import lqr_section
 from flexarm.report.paper import paper_section
 from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS

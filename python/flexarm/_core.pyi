@@ -1,0 +1,1105 @@
+"""
+flexarm's C++ core (private: use the flexarm package)
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'Damping', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'HAS_CVODE', 'ModeNormalization', 'OpenLoop', 'PdController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'RootsResult', 'SampledLoopResult', 'StabilityChart', 'StateFeedbackController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'newton_root', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'stability_chart', 'zoh_discretize']
+class BeamParameters:
+    """
+    Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
+    
+    Attributes
+    ----------
+    length, width, thickness : float
+        Beam length L and rectangular section b x h, m.
+    youngs_modulus : float
+        E, N/m^2.
+    density : float
+        rho, kg/m^3.
+    hub_inertia : float
+        I_h, kg m^2.
+    payload_mass : float
+        Tip point mass m_p, kg.
+    payload_inertia : float
+        Rotary inertia J_p of the payload about its centre, kg m^2.
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad parameter.
+        """
+    @property
+    def area(self) -> float:
+        """
+        Cross-section area b h, m^2.
+        """
+    @property
+    def beam_inertia(self) -> float:
+        """
+        rho A L^3 / 3, kg m^2.
+        """
+    @property
+    def beam_mass(self) -> float:
+        """
+        rho A L, kg.
+        """
+    @property
+    def density(self) -> float:
+        ...
+    @density.setter
+    def density(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def flexural_rigidity(self) -> float:
+        """
+        E I, N m^2.
+        """
+    @property
+    def hub_inertia(self) -> float:
+        ...
+    @hub_inertia.setter
+    def hub_inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def length(self) -> float:
+        ...
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass_per_length(self) -> float:
+        """
+        rho A, kg/m.
+        """
+    @property
+    def payload_inertia(self) -> float:
+        ...
+    @payload_inertia.setter
+    def payload_inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def payload_mass(self) -> float:
+        ...
+    @payload_mass.setter
+    def payload_mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def second_moment(self) -> float:
+        """
+        Area moment b h^3 / 12, m^4.
+        """
+    @property
+    def thickness(self) -> float:
+        ...
+    @thickness.setter
+    def thickness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def width(self) -> float:
+        ...
+    @width.setter
+    def width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def youngs_modulus(self) -> float:
+        ...
+    @youngs_modulus.setter
+    def youngs_modulus(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ModeNormalization:
+    """
+    Members:
+    
+      UNIT_TIP
+    
+      MASS
+    
+      CLASSICAL
+    """
+    CLASSICAL: typing.ClassVar[ModeNormalization]
+    MASS: typing.ClassVar[ModeNormalization]
+    UNIT_TIP: typing.ClassVar[ModeNormalization]
+    __members__: typing.ClassVar[dict[str, ModeNormalization]]
+    @typing.overload
+    def __eq__(self, other: ModeNormalization) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ModeNormalization) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Damping:
+    """
+    Rayleigh damping D = alpha M + beta K.
+    """
+    @staticmethod
+    def modal_ratios(zeta1: typing.SupportsFloat | typing.SupportsIndex, zeta2: typing.SupportsFloat | typing.SupportsIndex) -> Damping:
+        """
+        alpha, beta so that flexible modes 1 and 2 have zeta1, zeta2.
+        """
+    @staticmethod
+    def rayleigh(alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex) -> Damping:
+        """
+        alpha (1/s) and beta (s) given directly.
+        """
+    @staticmethod
+    def stiffness_ratio(zeta1: typing.SupportsFloat | typing.SupportsIndex) -> Damping:
+        """
+        alpha = 0; beta so that flexible mode 1 has damping ratio zeta1.
+        """
+class AmmModel:
+    """
+    Assumed-mode model of the flexible arm (paper Eq. (3)-(7)).
+    
+    Parameters
+    ----------
+    beam : BeamParameters
+    n_modes : int
+        Number of clamped-free assumed modes, >= 1.
+    normalization : str
+        'unit_tip' (phi_i(L) = 1), 'mass' or 'classical'.
+    damping : Damping
+    """
+    def __init__(self, beam: BeamParameters, n_modes: typing.SupportsInt | typing.SupportsIndex = 2, normalization: str = 'unit_tip', damping: Damping = ...) -> None:
+        ...
+    def mode_shape(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], order: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        d^order phi_i/dx^order at the points x (m); array len(x) x n_modes.
+        """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def C(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Output matrix, rows: hub angle, hub velocity, tip deflection, tip displacement.
+        """
+    @property
+    def D(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def beam(self) -> BeamParameters:
+        ...
+    @property
+    def beta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        beta_i of the assumed modes, 1/m.
+        """
+    @property
+    def damping(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Damping matrix D.
+        """
+    @property
+    def damping_ratios(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Modal damping ratios of the flexible modes.
+        """
+    @property
+    def hub_velocity_index(self) -> int:
+        ...
+    @property
+    def mass(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Mass matrix M, (n+1) x (n+1).
+        """
+    @property
+    def n_modes(self) -> int:
+        ...
+    @property
+    def n_states(self) -> int:
+        ...
+    @property
+    def natural_frequencies(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Undamped flexible-mode frequencies, rad/s.
+        """
+    @property
+    def normalization(self) -> str:
+        ...
+    @property
+    def rayleigh_alpha(self) -> float:
+        """
+        Effective alpha, 1/s.
+        """
+    @property
+    def rayleigh_beta(self) -> float:
+        """
+        Effective beta, s.
+        """
+    @property
+    def stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Stiffness matrix K.
+        """
+class OpenLoop:
+    """
+    No feedback, u = 0.
+    """
+    def __init__(self) -> None:
+        ...
+class PdController:
+    """
+    u = -(kp theta + kd theta') (paper Sec. 4.3).
+    """
+    def __init__(self, kp: typing.SupportsFloat | typing.SupportsIndex, kd: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def step(self, theta: typing.SupportsFloat | typing.SupportsIndex, theta_dot: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Torque (N m) from theta (rad) and theta' (rad/s).
+        """
+    @property
+    def kd(self) -> float:
+        ...
+    @property
+    def kp(self) -> float:
+        ...
+class DelayedFeedbackController:
+    """
+    u = -k (theta(t) - theta(t - d T)) (paper Eq. (8)).
+    """
+    def __init__(self, k: typing.SupportsFloat | typing.SupportsIndex, delay_samples: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def reset(self, y0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Restart with the pre-history y(t) = y0 for t < 0.
+        """
+    def step(self, y: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Torque (N m) from the measured y(t_k) (rad).
+        """
+    @property
+    def delay_samples(self) -> int:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+class StateFeedbackController:
+    """
+    u = -K x.
+    """
+    def __init__(self, gain: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        ...
+    def step(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
+        """
+        Torque (N m) from the state x.
+        """
+    @property
+    def gain(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class CareResult:
+    """
+    Stabilising solution of the continuous algebraic Riccati equation and its diagnostics.
+    
+    Attributes
+    ----------
+    X : ndarray, shape (n, n)
+        Symmetric solution of A^T X + X A - (X B + N) R^-1 (B^T X + N^T) + Q = 0.
+    K : ndarray, shape (m, n)
+        Optimal gain R^-1 (B^T X + N^T); the control law is u = -K x.
+    closed_loop_eigenvalues : ndarray of complex, shape (n,)
+        eig(A - B K), all with Re < 0, by ascending modulus.
+    residual : float
+        Relative residual ||res||_F / (||A^T X||_F + ||X A||_F + ||(X B + N) K||_F + ||Q||_F).
+    schur_residual : float
+        The same for the Schur solution, before Newton refinement.
+    u11_condition : float
+        1-norm condition number of U11 in X = U21 U11^-1.
+    scaling : float
+        The power of 2 rho by which X was scaled (1 if not).
+    refinement_steps : int
+        Newton (Kleinman) steps kept.
+    schur_swaps : int
+        Adjacent swaps done by the Schur reordering.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def K(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def X(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def closed_loop_eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def refinement_steps(self) -> int:
+        ...
+    @property
+    def residual(self) -> float:
+        ...
+    @property
+    def scaling(self) -> float:
+        ...
+    @property
+    def schur_residual(self) -> float:
+        ...
+    @property
+    def schur_swaps(self) -> int:
+        ...
+    @property
+    def u11_condition(self) -> float:
+        ...
+class DelayLoop:
+    """
+    x' = A x + b u with u = -f^T x(t) - h^T x(t - tau) (docs/delay-stability.md, Eq. (D1)).
+    
+    Build one with dfs_delay_loop, delay_loop or delay_loop_from_coefficients.
+    """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Plant matrix, n x n.
+        """
+    @property
+    def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Plant input vector, n.
+        """
+    @property
+    def f(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Instantaneous feedback row, n.
+        """
+    @property
+    def h(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Delayed feedback row, n.
+        """
+    @property
+    def size(self) -> int:
+        ...
+class QuasiPolynomial:
+    """
+    Coefficients of P (monic) and Q.
+    """
+    @property
+    def P(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        P, highest power first, n + 1 entries.
+        """
+    @property
+    def Q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Q, highest power first, n entries.
+        """
+    @property
+    def radius(self) -> float:
+        """
+        Interpolation radius rho, rad/s.
+        """
+class Crossing:
+    """
+    A crossing frequency (paper Eq. (13)-(15)).
+    """
+    @property
+    def beta(self) -> float:
+        """
+        rad, in [0, 2 pi)
+        """
+    @property
+    def delays(self) -> list[float]:
+        """
+        tau_k, s
+        """
+    @property
+    def direction(self) -> int:
+        """
+        +1 towards instability, -1 back, 0 touch
+        """
+    @property
+    def omega(self) -> float:
+        """
+        rad/s
+        """
+    @property
+    def root_speeds(self) -> list[float]:
+        """
+        Re ds/dtau at each tau_k, 1/s^2
+        """
+class ZeroRoot:
+    """
+    The root at s = 0 (docs, Sec. 2.3).
+    """
+    @property
+    def crossing_delay(self) -> float:
+        """
+        s (inf if none)
+        """
+    @property
+    def crossing_direction(self) -> int:
+        ...
+    @property
+    def departure_speed(self) -> float:
+        """
+        1/s^2
+        """
+    @property
+    def multiplicity_at_zero_delay(self) -> int:
+        ...
+    @property
+    def persistent(self) -> int:
+        ...
+class DelayEvent:
+    """
+    A critical delay.
+    """
+    @property
+    def direction(self) -> int:
+        ...
+    @property
+    def omega(self) -> float:
+        """
+        rad/s
+        """
+    @property
+    def tau(self) -> float:
+        """
+        s
+        """
+    @property
+    def unstable_after(self) -> int:
+        ...
+class DelayInterval:
+    """
+    An open stable delay interval.
+    """
+    @property
+    def lower(self) -> float:
+        """
+        s
+        """
+    @property
+    def upper(self) -> float:
+        """
+        s (inf if unbounded)
+        """
+class CrossingAnalysis:
+    """
+    Result of analyze_crossings.
+    """
+    @property
+    def crossings(self) -> list[Crossing]:
+        ...
+    @property
+    def events(self) -> list[DelayEvent]:
+        ...
+    @property
+    def horizon(self) -> float:
+        """
+        s
+        """
+    @property
+    def stable_intervals(self) -> list[DelayInterval]:
+        ...
+    @property
+    def unstable_at_zero_delay(self) -> int:
+        ...
+    @property
+    def unstable_just_after_zero(self) -> int:
+        ...
+    @property
+    def zero_root(self) -> ZeroRoot:
+        ...
+class CharacteristicRoot:
+    """
+    A Newton-refined root.
+    """
+    @property
+    def converged(self) -> bool:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def residual(self) -> float:
+        ...
+    @property
+    def s(self) -> complex:
+        """
+        1/s
+        """
+    @property
+    def spectral(self) -> complex:
+        """
+        collocation estimate, 1/s
+        """
+class RootsResult:
+    """
+    Rightmost roots at one delay.
+    """
+    @property
+    def nodes(self) -> int:
+        ...
+    @property
+    def persistent_zero_roots(self) -> int:
+        ...
+    @property
+    def roots(self) -> list[CharacteristicRoot]:
+        ...
+    @property
+    def spectral_abscissa(self) -> float:
+        """
+        1/s
+        """
+    @property
+    def tau(self) -> float:
+        """
+        s
+        """
+class DelayStabilityResult:
+    """
+    analyze_delay_stability result.
+    """
+    @property
+    def coefficients(self) -> QuasiPolynomial:
+        ...
+    @property
+    def crossings(self) -> CrossingAnalysis:
+        ...
+    @property
+    def roots(self) -> RootsResult:
+        ...
+    @property
+    def stable(self) -> bool:
+        ...
+    @property
+    def stable_by_roots(self) -> bool:
+        ...
+class ZohDiscretization:
+    """
+    x+ = Phi x + Gamma u (Eq. (D13)).
+    """
+    @property
+    def Gamma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def Phi(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        s
+        """
+class SampledLoopResult:
+    """
+    The sampled loop (docs, Sec. 5).
+    """
+    @property
+    def delay_samples(self) -> int:
+        ...
+    @property
+    def eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def max_stable_delay_samples(self) -> int:
+        ...
+    @property
+    def max_stable_is_lower_bound(self) -> bool:
+        ...
+    @property
+    def persistent_unit_roots(self) -> int:
+        ...
+    @property
+    def radius_by_delay(self) -> list[float]:
+        ...
+    @property
+    def rate_hz(self) -> float:
+        ...
+    @property
+    def spectral_radius(self) -> float:
+        ...
+    @property
+    def stable(self) -> bool:
+        ...
+class CriticalPoint:
+    """
+    A point of a critical-delay curve.
+    """
+    @property
+    def direction(self) -> int:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+    @property
+    def omega(self) -> float:
+        """
+        rad/s
+        """
+    @property
+    def tau(self) -> float:
+        """
+        s
+        """
+class StabilityChart:
+    """
+    Stability chart over gains x delays.
+    """
+    @property
+    def critical(self) -> list[CriticalPoint]:
+        ...
+    @property
+    def delay_samples(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        ...
+    @property
+    def delays(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def gains(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def spectral_abscissa(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def spectral_radius(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+def analyze_crossings(loop: DelayLoop, tau_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, axis_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> CrossingAnalysis:
+    """
+    Crossing frequencies, critical delays, directions and stable delay intervals.
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    tau_max : float
+        Report critical delays at least up to this delay, s.
+    axis_tolerance : float
+        Relative distance from the imaginary axis of a Hamiltonian eigenvalue to be a candidate.
+    
+    Returns
+    -------
+    CrossingAnalysis
+    """
+def analyze_delay_stability(loop: DelayLoop, tau: typing.SupportsFloat | typing.SupportsIndex, tau_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, axis_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, count: typing.SupportsInt | typing.SupportsIndex = 6, nodes: typing.SupportsInt | typing.SupportsIndex = 0, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 40) -> DelayStabilityResult:
+    """
+    Crossing analysis, rightmost roots at tau and the coefficients of P and Q.
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    tau : float
+        Delay, s, >= 0.
+    tau_max, axis_tolerance :
+        As in analyze_crossings.
+    count, nodes, residual_tolerance, max_iterations :
+        As in rightmost_roots.
+    
+    Returns
+    -------
+    DelayStabilityResult
+    """
+def analyze_sampled_loop(loop: DelayLoop, d: typing.SupportsInt | typing.SupportsIndex, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, max_delay_samples: typing.SupportsInt | typing.SupportsIndex = 0) -> SampledLoopResult:
+    """
+    The sampled loop at d samples and the scan for the largest stable delay.
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    d : int
+        Delay, samples, >= 1.
+    rate_hz : float
+        Sampling rate, Hz.
+    max_delay_samples : int
+        Scan limit (0: automatic).
+    
+    Returns
+    -------
+    SampledLoopResult
+    """
+def care_residual(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], B: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], R: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None, X: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]) -> float:
+    """
+    Relative CARE residual of a symmetric X (the formula of CareResult.residual).
+    
+    Parameters
+    ----------
+    A, B, Q, R : ndarray
+        As for solve_care.
+    N : ndarray or None
+    X : ndarray, shape (n, n)
+    
+    Returns
+    -------
+    float
+    """
+def characteristic_coefficients(loop: DelayLoop) -> QuasiPolynomial:
+    """
+    Coefficients of P and Q by interpolation on a circle (docs, Eq. (D4)).
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    
+    Returns
+    -------
+    QuasiPolynomial
+    """
+def characteristic_value(loop: DelayLoop, s: complex | typing.SupportsComplex | typing.SupportsFloat | typing.SupportsIndex, tau: typing.SupportsFloat | typing.SupportsIndex) -> tuple[complex, complex, float]:
+    """
+    Delta(s, tau) / P(s), G(s) and the relative residual |Delta| / (|P| + |Q e^{-s tau}|).
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    s : complex
+        1/s.
+    tau : float
+        Delay, s, >= 0.
+    
+    Returns
+    -------
+    tuple of (complex, complex, float)
+    """
+def clamped_free_eigenvalue(i: typing.SupportsInt | typing.SupportsIndex) -> float:
+    """
+    i-th root beta_i L of 1 + cos(b) cosh(b) = 0 (i >= 1).
+    """
+def delay_in_samples(tau_s: typing.SupportsFloat | typing.SupportsIndex, rate_hz: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    """
+    Delay tau (s) as whole samples at rate_hz; ValueError if not a whole number.
+    """
+def delay_loop(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], c: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], kp: typing.SupportsFloat | typing.SupportsIndex, kd: typing.SupportsFloat | typing.SupportsIndex, g: typing.SupportsFloat | typing.SupportsIndex) -> DelayLoop:
+    """
+    The loop of plant (A, b, c) under u = -(kp y + kd y') - g y(t - tau), y = c^T x.
+    
+    Parameters
+    ----------
+    A : ndarray, (n, n)
+    b, c : ndarray, (n,)
+    kp, kd : float
+        Instantaneous proportional and derivative gains (kd needs c^T b = 0).
+    g : float
+        Gain on the delayed output, non-zero.
+    
+    Returns
+    -------
+    DelayLoop
+    """
+def delay_loop_from_coefficients(P: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> DelayLoop:
+    """
+    A loop whose characteristic function is P(s) + Q(s) e^{-s tau}.
+    
+    Parameters
+    ----------
+    P, Q : ndarray
+        Real coefficients, highest power first; deg Q < deg P.
+    
+    Returns
+    -------
+    DelayLoop
+    """
+def dfs_delay_loop(model: AmmModel, k: typing.SupportsFloat | typing.SupportsIndex) -> DelayLoop:
+    """
+    The DFS loop u = -k (theta(t) - theta(t - tau)) on the model (paper Sec. 4.1).
+    
+    Parameters
+    ----------
+    model : AmmModel
+    k : float
+        DFS gain, N m/rad, non-zero.
+    
+    Returns
+    -------
+    DelayLoop
+    """
+def exact_beam_ratios(beam: BeamParameters) -> tuple[float, float, float]:
+    """
+    The dimensionless numbers the exact eigenvalues depend on.
+    
+    Returns
+    -------
+    tuple of float
+        (I_h / (rho A L^3), m_p / (rho A L), J_p / (rho A L^3)).
+    """
+def exact_eigenvalues(hub_ratio: typing.SupportsFloat | typing.SupportsIndex, payload_mass_ratio: typing.SupportsFloat | typing.SupportsIndex = 0.0, payload_inertia_ratio: typing.SupportsFloat | typing.SupportsIndex = 0.0, n: typing.SupportsInt | typing.SupportsIndex = 5) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    The first n eigenvalues b_n = beta_n L of the beam on a free hub with a tip payload.
+    
+    Parameters
+    ----------
+    hub_ratio : float
+        I_h / (rho A L^3), >= 0 (0: pinned-free; large: clamped-free).
+    payload_mass_ratio : float
+        m_p / (rho A L), >= 0.
+    payload_inertia_ratio : float
+        J_p / (rho A L^3), >= 0.
+    n : int
+        Number of eigenvalues, 1..1000.
+    
+    Returns
+    -------
+    ndarray, shape (n,)
+        Ascending; the rigid-body root b = 0 is left out.
+    """
+def exact_frequencies(beam: BeamParameters, n: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    Exact natural frequencies of the flexible modes of the Euler-Bernoulli beam on a hub free to
+    rotate, with the tip payload: omega_n = (b_n / L)^2 sqrt(E I / (rho A)).
+    
+    Parameters
+    ----------
+    beam : BeamParameters
+    n : int
+        Number of frequencies, 1..1000.
+    
+    Returns
+    -------
+    ndarray, shape (n,)
+        rad/s, ascending (the rigid-body mode at 0 is left out, as in
+        ``AmmModel.natural_frequencies``).
+    """
+def frequency_determinant(b: typing.SupportsFloat | typing.SupportsIndex, hub_ratio: typing.SupportsFloat | typing.SupportsIndex, payload_mass_ratio: typing.SupportsFloat | typing.SupportsIndex = 0.0, payload_inertia_ratio: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
+    """
+    The bounded frequency determinant Delta(b) (docs/fidelity.md, Eq. (1.7)); zero at b = beta_n L.
+    
+    Parameters
+    ----------
+    b : float
+        beta L, > 0.
+    hub_ratio, payload_mass_ratio, payload_inertia_ratio : float
+        As for :func:`exact_eigenvalues`.
+    
+    Returns
+    -------
+    float
+    """
+def lifted_loop_matrix(loop: DelayLoop, zoh: ZohDiscretization, d: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Lifted closed-loop matrix of the sampled loop with d samples of delay (Eq. (D14)).
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    zoh : ZohDiscretization
+    d : int
+        Delay, samples, >= 1.
+    
+    Returns
+    -------
+    ndarray, (n + d, n + d)
+    """
+def newton_root(loop: DelayLoop, s0: complex | typing.SupportsComplex | typing.SupportsFloat | typing.SupportsIndex, tau: typing.SupportsFloat | typing.SupportsIndex, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 40) -> CharacteristicRoot:
+    """
+    Newton on Delta(s, tau) from s0.
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    s0 : complex
+    tau : float
+    residual_tolerance : float
+    max_iterations : int
+    
+    Returns
+    -------
+    CharacteristicRoot
+    """
+def rightmost_roots(loop: DelayLoop, tau: typing.SupportsFloat | typing.SupportsIndex, count: typing.SupportsInt | typing.SupportsIndex = 6, nodes: typing.SupportsInt | typing.SupportsIndex = 0, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 40) -> RootsResult:
+    """
+    Rightmost characteristic roots by Chebyshev collocation of the infinitesimal generator,
+    refined by Newton on Delta(s, tau).
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    tau : float
+        Delay, s, >= 0.
+    count : int
+        Roots returned (Im s >= 0 representatives).
+    nodes : int
+        Chebyshev nodes M (0: automatic).
+    residual_tolerance : float
+        Relative residual a root must reach to count as converged.
+    max_iterations : int
+        Newton iterations per root.
+    
+    Returns
+    -------
+    RootsResult
+    """
+def rk4_stability(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], rate_hz: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex = 1) -> dict:
+    """
+    RK4's linear stability for x' = A x + B u at step 1 / (rate_hz substeps).
+    
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+    rate_hz : float
+        Control rate, Hz.
+    substeps : int
+        RK4 steps per control period.
+    
+    Returns
+    -------
+    dict
+        'fastest_eigenvalue' (max |lambda|, rad/s), 'step' (h, s), 'amplification'
+        (max |R(lambda h)|), 'stable' (bool), 'min_substeps' (smallest stable count at rate_hz).
+    """
+def simulate(model: AmmModel, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000) -> dict:
+    """
+    Sampled-data closed loop: the plant integrated by RK4 or CVODE, control held over each period.
+    
+    Parameters
+    ----------
+    model : AmmModel
+    controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController
+    x0 : ndarray, shape (n_states,)
+        Initial state in the model's ordering [theta, q, theta', q'].
+    rate_hz : float
+        Control rate, Hz.
+    duration_s : float
+        Simulated time, s.
+    substeps : int
+        RK4 plant steps per control period.
+    integrator : {'rk4', 'cvode'}
+        Plant integrator. RK4 is refused (ValueError saying which substeps or rate would be
+        stable) when the step exceeds its stability limit on the plant's fastest mode. CVODE is
+        re-initialised at every control instant; it needs flexarm built with SUNDIALS
+        (``flexarm.HAS_CVODE``), otherwise ValueError.
+    rtol, atol : float
+        CVODE relative tolerance (in [1e-14, 1e-2]) and absolute tolerance (> 0, SI units of
+        the states). Ignored by RK4.
+    method : {'bdf', 'adams'}
+        CVODE's multistep family. Ignored by RK4.
+    max_steps : int
+        CVODE internal steps allowed per control period.
+    
+    Returns
+    -------
+    dict
+        'time' (N+1,), 's'; 'states' (N+1, n_states); 'control' (N+1,), N m;
+        'outputs' (N+1, 4): hub angle, hub velocity, tip deflection, tip displacement.
+    """
+def simulate_batch(items: list, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, states: bool = False, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Many closed loops with the same options, run in C++ on all cores with the GIL released.
+    
+    Parameters
+    ----------
+    items : list of (AmmModel, controller, ndarray)
+        Model, controller and initial state of each run.
+    rate_hz, duration_s, substeps, integrator, rtol, atol, method, max_steps
+        As for :func:`simulate`, common to every run.
+    states : bool
+        Also return the states (needs models of one size; memory B x samples x n_states).
+    threads : int
+        Worker threads; 0 for all cores.
+    
+    Returns
+    -------
+    dict
+        'time' (S,); 'outputs' (B, S, 4); 'control' (B, S); 'states' (B, S, n_states) if asked;
+        'errors': a list with None for each run that completed and the error message for each
+        that did not (its rows are NaN); 'error_kinds': None, 'invalid' (bad input, a ValueError
+        for a single run), 'numerical' (divergence) or 'other'.
+    """
+def solve_care(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], B: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], R: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, balance: bool = True, scale: bool = True, max_refinement_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_residual: typing.SupportsFloat | typing.SupportsIndex = 1e-06, axis_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, rank_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> CareResult:
+    """
+    Stabilising solution of the CARE by Laub's Hamiltonian Schur method (docs/lqr.md).
+    
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, m)
+    Q : ndarray, shape (n, n)
+        Symmetric positive semidefinite state weight.
+    R : ndarray, shape (m, m)
+        Symmetric positive definite input weight.
+    N : ndarray, shape (n, m), optional
+        Cross weight of the cost x^T Q x + 2 x^T N u + u^T R u; [Q N; N^T R] must be >= 0.
+    balance, scale : bool
+        Symplectic balancing and norm scaling of the Hamiltonian.
+    max_refinement_steps : int
+        Newton steps to try (each kept only if it lowers the residual).
+    max_residual : float
+        Largest relative residual returned rather than raised as NoStabilizingSolutionError.
+    axis_tolerance, rank_tolerance : float
+        Relative tolerances of the imaginary-axis and PBH rank tests.
+    
+    Returns
+    -------
+    CareResult
+    
+    Raises
+    ------
+    InvalidParameterError
+        Sizes, non-finite entries, Q or R not symmetric or not (semi)definite.
+    NotStabilizableError, NotDetectableError
+        The PBH tests fail; the message names the eigenvalue.
+    NoStabilizingSolutionError
+        Hamiltonian eigenvalues on the imaginary axis, a singular U11, a gain that does not
+        stabilise, or a residual above max_residual.
+    """
+def stability_chart(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], f1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], h1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], gains: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], delays: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, sampled: bool = True, nodes: typing.SupportsInt | typing.SupportsIndex = 0) -> StabilityChart:
+    """
+    Stability chart of the loop family {A, b, k f1, k h1} over gains x delays.
+    
+    Parameters
+    ----------
+    A : ndarray, (n, n)
+    b, f1, h1 : ndarray, (n,)
+    gains : ndarray
+        Gains k, non-zero.
+    delays : ndarray
+        Delays tau, s, >= 0.
+    rate_hz : float
+        Sampling rate of the sampled loop, Hz.
+    sampled : bool
+        Also compute the sampled loop's spectral radius.
+    nodes : int
+        Chebyshev nodes (0: automatic).
+    
+    Returns
+    -------
+    StabilityChart
+    """
+def zoh_discretize(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], period: typing.SupportsFloat | typing.SupportsIndex) -> ZohDiscretization:
+    """
+    Exact zero-order-hold discretisation over one period.
+    
+    Parameters
+    ----------
+    A : ndarray, (n, n)
+    b : ndarray, (n,)
+    period : float
+        T, s.
+    
+    Returns
+    -------
+    ZohDiscretization
+    """
+HAS_CVODE: bool = True
+RK4_IMAGINARY_AXIS_LIMIT: float = 2.8284271247461903
+__version__: str = '0.1.0'
