@@ -215,7 +215,7 @@ PreparedLoop prepare(const DelayLoop& loop) {
   p.scaling = balance(p.Ap);
   p.b = loop.b.cwiseQuotient(p.scaling);
   p.h = loop.h.cwiseProduct(p.scaling);
-  const Eigen::VectorXcd eig = eigenvalues(p.Ap, "A_P");
+  const Eigen::VectorXcd eig = balanced_eigenvalues(p.Ap, "A_P");
   const double top = eig.cwiseAbs().maxCoeff();
   double sum = 0.0;
   int count = 0;
@@ -228,7 +228,7 @@ PreparedLoop prepare(const DelayLoop& loop) {
   }
   p.scale = count > 0 ? std::exp(sum / count) : 1.0;
   const Eigen::MatrixXd sum_matrix = p.Ap - p.b * p.h.transpose();
-  p.zero_delay_eigenvalues = eigenvalues(sum_matrix, "A_P - b h^T");
+  p.zero_delay_eigenvalues = balanced_eigenvalues(sum_matrix, "A_P - b h^T");
   p.persistent = null_space(sum_matrix, 1e-11);
   p.persistent_original = p.scaling.asDiagonal() * p.persistent;
   return p;

@@ -46,7 +46,7 @@ Eigen::VectorXd balance(Eigen::MatrixXd& A) {
   return scale;
 }
 
-Eigen::VectorXcd eigenvalues(Eigen::MatrixXd A, const char* what) {
+Eigen::VectorXcd balanced_eigenvalues(Eigen::MatrixXd A, const char* what) {
   if (A.rows() == 0) return Eigen::VectorXcd(0);
   balance(A);
   Eigen::EigenSolver<Eigen::MatrixXd> solver(A, /*computeEigenvectors=*/false);

@@ -12,7 +12,7 @@ Eigen::VectorXd balance(Eigen::MatrixXd& A);
 
 /// Eigenvalues of A, balanced first (Eigen's EigenSolver does not balance).
 /// @throws NumericalError naming `what` if the QR iteration does not converge.
-Eigen::VectorXcd eigenvalues(Eigen::MatrixXd A, const char* what);
+Eigen::VectorXcd balanced_eigenvalues(Eigen::MatrixXd A, const char* what);
 
 /// Removes the invariant subspace spanned by the columns of V (orthonormalised here) from A:
 /// with the Householder Q of V, Q^T A Q = [X, Y; E, A22], and A22 is returned; the eigenvalues
