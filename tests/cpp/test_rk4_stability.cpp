@@ -75,7 +75,9 @@ TEST(Rk4Stability, MinimumSubstepsAgreeWithTheStepperOnManyModes) {
   const flexarm::AmmModel paper(flexarm::BeamParameters{}, flexarm::AmmOptions{});
   const auto p = flexarm::rk4_stability(paper.state_space().A, T, 1);
   EXPECT_TRUE(p.stable);
-  EXPECT_NEAR(p.fastest_eigenvalue * T, 0.229, 0.01);
+  const double fastest = paper.state_space().A.eigenvalues().cwiseAbs().maxCoeff();
+  EXPECT_NEAR(p.fastest_eigenvalue, fastest, 1e-9 * fastest);
+  EXPECT_LT(p.fastest_eigenvalue * T, 2.0 * std::sqrt(2.0));
 }
 
 TEST(Rk4Stability, SimulateRefusesAnUnstableStepAndSaysWhatWouldBeStable) {

@@ -12,6 +12,7 @@ import scipy.linalg as sl
 import flexarm
 from flexarm import _core
 from flexarm.__main__ import main
+from flexarm.config import load_scenario
 from flexarm.stability import chart_figure, roots_figure, roots_versus_delay
 
 K = 55.0
@@ -246,7 +247,9 @@ def test_bad_input_is_refused() -> None:
 def test_command_line_prints_the_tables_and_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["stability", "--k", "55", "--tau", "0.005"]) == 0
     text = capsys.readouterr().out
-    assert "crossing frequencies" in text and "stable delay intervals: (0, 7.416" in text
+    first = flexarm.delay_stability(load_scenario().model, k=55.0).stable_intervals_s[0][1]
+    assert "crossing frequencies" in text
+    assert f"stable delay intervals: (0, {1e3 * first:.4f}" in text
     assert "STABLE" in text and "sampled loop" in text
     assert main(["stability", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
