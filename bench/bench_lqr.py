@@ -21,12 +21,11 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
-import statistics  # noqa: E402
-import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 from scipy import linalg  # noqa: E402
+from timing import median_time  # noqa: E402
 
 import flexarm  # noqa: E402
 from flexarm.lqr import paper_weights  # noqa: E402
@@ -37,18 +36,6 @@ except ImportError:  # pragma: no cover - python-control is optional
     control = None
 
 
-def median_time(fn: Callable[[], object], repeats: int, budget_s: float = 4.0) -> float:
-    """Median wall time of fn over at most `repeats` calls or `budget_s` seconds."""
-    fn()  # warm-up
-    times: list[float] = []
-    start = time.perf_counter()
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-        if time.perf_counter() - start > budget_s and len(times) >= 5:
-            break
-    return statistics.median(times)
 
 
 def residual(A, B, Q, R, X) -> float:
@@ -109,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
             except Exception as err:
                 print(f"    {name:28s} failed: {type(err).__name__}: {str(err)[:70]}")
                 continue
-            t = median_time(fn, repeats)
+            t = median_time(fn, repeats, warm_up=True, min_runs=5)
             row[name] = (t, residual(A, B, Q, R, x))
             if name == "flexarm.care":
                 t_flexarm = t

@@ -12,28 +12,14 @@ its ratio to flexarm's are printed. Run: python bench/bench_simulate.py
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from scipy import integrate, linalg
+from timing import median_time
 
 from flexarm import _core
 from flexarm.config import load_scenario
-
-
-def median_time(fn: Callable[[], object], repeats: int, budget_s: float = 3.0) -> float:
-    times: list[float] = []
-    start = time.perf_counter()
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-        if time.perf_counter() - start > budget_s and len(times) >= 3:
-            break
-    return statistics.median(times)
 
 
 def setup(n_modes: int, substeps: int):

@@ -19,27 +19,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import time
-from collections.abc import Callable
 
 import numpy as np
 from scipy import linalg
+from timing import median_time
 
 import flexarm
-
-
-def median_time(fn: Callable[[], object], repeats: int, budget_s: float = 5.0) -> float:
-    times: list[float] = []
-    start = time.perf_counter()
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-        if time.perf_counter() - start > budget_s and len(times) >= 3:
-            break
-    return statistics.median(times)
-
 
 # ---- the same method in numpy --------------------------------------------------------------
 
