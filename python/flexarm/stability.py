@@ -468,6 +468,19 @@ def _roots(roots: Any) -> int:
     return int(roots)
 
 
+def _analyze(loop: Any, tau: Any, tau_max: Any, roots: Any, nodes: Any) -> tuple[float | None, Any]:
+    """The core analysis of one loop, with the arguments checked under their own names."""
+    t = None if tau is None else _delay(tau)
+    result = _core.analyze_delay_stability(
+        loop,
+        0.0 if t is None else t,
+        tau_max=_real("tau_max", tau_max),
+        count=_roots(roots),
+        nodes=int(nodes),
+    )
+    return t, result
+
+
 def delay_stability(
     model: Any,
     k: float | None = None,
@@ -521,14 +534,7 @@ def delay_stability(
         If the analysis meets a degenerate case it does not cover.
     """
     loop, law = _model_loop(model, k, kp, kd, g)
-    t = None if tau is None else _delay(tau)
-    result = _core.analyze_delay_stability(
-        loop,
-        0.0 if t is None else t,
-        tau_max=_real("tau_max", tau_max),
-        count=_roots(roots),
-        nodes=int(nodes),
-    )
+    t, result = _analyze(loop, tau, tau_max, roots, nodes)
     sampled_result = None
     if sampled and t is not None and t > 0.0:
         sampled_result = _sampled(loop, t, _real("rate_hz", rate_hz), int(max_delay_samples))
@@ -568,14 +574,7 @@ def quasipolynomial_stability(
     """
     p, q = _vector("P", P), _vector("Q", Q)
     loop = _core.delay_loop_from_coefficients(p, q)
-    t = None if tau is None else _delay(tau)
-    result = _core.analyze_delay_stability(
-        loop,
-        0.0 if t is None else t,
-        tau_max=_real("tau_max", tau_max),
-        count=_roots(roots),
-        nodes=int(nodes),
-    )
+    t, result = _analyze(loop, tau, tau_max, roots, nodes)
     out = _collect(result, t, None, {})
     # report the coefficients as the user gave them (the core's are normalised to monic P)
     return dataclasses.replace(out, P=p.copy(), Q=q.copy())

@@ -117,9 +117,9 @@ def load_sweep(path: str | Path) -> SweepSpec:
     return SweepSpec(base, controller, grid)
 
 
-def _open_loop_peaks(scenario: Scenario, spectra: dict[str, tuple[Spectrum, np.ndarray]]) -> Any:
-    key = repr([scenario.data["beam"], scenario.data["model"], scenario.data["initial_state"]])
-    return key, spectra.get(key)
+def _open_loop_key(scenario: Scenario) -> str:
+    """Points with the same key share one open-loop reference run."""
+    return repr([scenario.data["beam"], scenario.data["model"], scenario.data["initial_state"]])
 
 
 def run_sweep(
@@ -142,7 +142,7 @@ def run_sweep(
             break
         items: list[tuple[Any, Any, np.ndarray]] = []
         index: list[int | None] = []
-        scenarios: list[Scenario | None] = []
+        refs: list[str | None] = []  # each point's open-loop reference
         chunk_rows = []
         for point in chunk:
             row: dict[str, Any] = dict(point)
@@ -157,20 +157,18 @@ def run_sweep(
                     )
                 )
                 index.append(len(items) - 1)
-                scenarios.append(scenario)
+                refs.append(_open_loop_key(scenario))
             except (FlexarmError, ValueError) as err:
                 row["error"] = str(err)
                 index.append(None)
-                scenarios.append(None)
+                refs.append(None)
             chunk_rows.append(row)
         # open-loop references, one per distinct model and initial state
         pending: dict[str, int] = {}
-        for scenario in scenarios:
-            if scenario is None:
-                continue
-            key, known = _open_loop_peaks(scenario, open_loop)
-            if known is None and key not in pending:
-                items.append((scenario.model, _core.OpenLoop(), scenario.initial_state))
+        for i, key in zip(index, refs, strict=True):
+            if key is not None and key not in open_loop and key not in pending:
+                model, _, x0 = items[i]  # type: ignore[index]
+                items.append((model, _core.OpenLoop(), x0))
                 pending[key] = len(items) - 1
         result = _core.simulate_batch(
             items,
@@ -204,10 +202,10 @@ def run_sweep(
         band, window = analysis["settling_band"], analysis["steady_window"]
         theta_ts, theta_ss, _ = settling_batch(t, outputs[:, :, 0], band, window)
         tip_ts, _, _ = settling_batch(t, outputs[:, :, 2], band, window)
-        for row, i, scenario in zip(chunk_rows, index, scenarios, strict=True):
+        for row, i, key in zip(chunk_rows, index, refs, strict=True):
             if i is not None and errors[i] is not None:
                 row["error"] = errors[i]
-            if row["error"] is None and i is not None and scenario is not None:
+            if row["error"] is None and i is not None and key is not None:
                 row.update(
                     {
                         "hub_angle_settling_time_s": _nan_to_none(theta_ts[i]),
@@ -218,7 +216,7 @@ def run_sweep(
                         "control_rms": float(np.sqrt(np.mean(control[i] ** 2))),
                     }
                 )
-                ref, peaks = open_loop[_open_loop_peaks(scenario, open_loop)[0]]
+                ref, peaks = open_loop[key]
                 reductions = reduction_db(ref, Spectrum(freq, density[i]), peaks)
                 for m, r in enumerate(reductions, start=1):
                     row[f"reduction_db_mode{m}"] = float(r)

@@ -51,21 +51,18 @@ namespace {
                        "substeps or a higher rate)");
 }
 
-/// The sampled-data loop on the precomputed step map x+ = P x + G u (docs/theory.md,
-/// Eq. (5.1)), with N states fixed at compile time where possible so that the inner loop is a
-/// small fixed-size matrix-vector product. Writes row k of states/outputs and u_k for
-/// k = 0..n_steps; returns the first sample whose state is not finite, or -1.
-template <int N, class Control>
-Eigen::Index run_step_map(const StepMap& map, const Eigen::MatrixXd& C,
-                          const Eigen::Ref<const Eigen::VectorXd>& x0, Control&& control,
-                          Eigen::Index n_steps, const detail::TrajectoryView& out) {
+/// The sampled-data loop: at each sample k the controller reads x_k, u_k is stored with x_k and
+/// C x_k, and `advance(x, u)` moves the plant over one period with u held. N states are fixed at
+/// compile time where possible so that the RK4 step map is a small fixed-size product. Returns
+/// the first sample whose state or control is not finite, or -1.
+template <int N, class Control, class Advance>
+Eigen::Index run_loop(const Eigen::MatrixXd& C, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                      Control&& control, Advance&& advance, Eigen::Index n_steps,
+                      const detail::TrajectoryView& out) {
   using Vector = Eigen::Matrix<double, N, 1>;
   const Eigen::Index n = x0.size();
-  const Eigen::Matrix<double, N, N> P = map.P;
-  const Vector G = map.G;
   const Eigen::Matrix<double, kNumOutputs, N> Cn = C;
   Vector x = x0;
-  Vector next(n);
   // A non-finite state stays non-finite under the linear map, so a check every 64 steps and
   // at the end finds every divergence; the exact first sample is searched only then.
   constexpr Eigen::Index kCheckEvery = 64;
@@ -80,8 +77,7 @@ Eigen::Index run_step_map(const StepMap& map, const Eigen::MatrixXd& C,
       diverged = !x.allFinite() || !std::isfinite(u);
       break;
     }
-    next.noalias() = P * x;
-    x = next + G * u;
+    advance(x, u);
     if (k % kCheckEvery == 0 && !x.allFinite()) {
       written = k;
       diverged = true;
@@ -98,34 +94,45 @@ Eigen::Index run_step_map(const StepMap& map, const Eigen::MatrixXd& C,
   return written + 1;  // the state after the last written sample
 }
 
-template <int N>
-Eigen::Index dispatch_controller(const StepMap& map, const AmmModel& model, Controller& active,
-                                 const Eigen::Ref<const Eigen::VectorXd>& x0,
+/// run_loop() with the controller dispatched once, outside the loop.
+template <int N, class Advance>
+Eigen::Index dispatch_controller(const AmmModel& model, Controller& active,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x0, Advance&& advance,
                                  Eigen::Index n_steps, const detail::TrajectoryView& out) {
   using Vector = Eigen::Matrix<double, N, 1>;
   const int theta = AmmModel::hub_angle_index();
   const int theta_dot = model.hub_velocity_index();
   const Eigen::MatrixXd& C = model.state_space().C;
+  auto run = [&](auto&& control) { return run_loop<N>(C, x0, control, advance, n_steps, out); };
   return std::visit(
-      Overloaded{
-          [&](OpenLoop&) {
-            return run_step_map<N>(map, C, x0, [](const Vector&) { return 0.0; }, n_steps, out);
-          },
-          [&](PdController& c) {
-            return run_step_map<N>(
-                map, C, x0, [&](const Vector& x) { return c.step(x(theta), x(theta_dot)); },
-                n_steps, out);
-          },
-          [&](DelayedFeedbackController& c) {
-            return run_step_map<N>(map, C, x0, [&](const Vector& x) { return c.step(x(theta)); },
-                                   n_steps, out);
-          },
-          [&](StateFeedbackController& c) {
-            const Eigen::Matrix<double, N, 1> K = c.gain();
-            return run_step_map<N>(map, C, x0, [&](const Vector& x) { return -K.dot(x); },
-                                   n_steps, out);
-          }},
+      Overloaded{[&](OpenLoop&) { return run([](const Vector&) { return 0.0; }); },
+                 [&](PdController& c) {
+                   return run([&](const Vector& x) { return c.step(x(theta), x(theta_dot)); });
+                 },
+                 [&](DelayedFeedbackController& c) {
+                   return run([&](const Vector& x) { return c.step(x(theta)); });
+                 },
+                 [&](StateFeedbackController& c) {
+                   const Vector K = c.gain();  // fixed size: the dot product is unrolled
+                   return run([&](const Vector& x) { return -K.dot(x); });
+                 }},
       active);
+}
+
+/// RK4 on the precomputed step map x+ = P x + G u (docs/theory.md, Eq. (5.1)).
+template <int N>
+Eigen::Index run_step_map(const StepMap& map, const AmmModel& model, Controller& active,
+                          const Eigen::Ref<const Eigen::VectorXd>& x0, Eigen::Index n_steps,
+                          const detail::TrajectoryView& out) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  const Eigen::Matrix<double, N, N> P = map.P;
+  const Vector G = map.G;
+  Vector next(x0.size());
+  auto advance = [&](Vector& x, double u) {
+    next.noalias() = P * x;
+    x = next + G * u;
+  };
+  return dispatch_controller<N>(model, active, x0, advance, n_steps, out);
 }
 
 /// Fixed sizes for 1..10 modes (4..22 states); anything else runs with dynamic sizes.
@@ -133,17 +140,17 @@ Eigen::Index run_rk4(const StepMap& map, const AmmModel& model, Controller& acti
                      const Eigen::Ref<const Eigen::VectorXd>& x0, Eigen::Index n_steps,
                      const detail::TrajectoryView& out) {
   switch (model.n_states()) {
-    case 4: return dispatch_controller<4>(map, model, active, x0, n_steps, out);
-    case 6: return dispatch_controller<6>(map, model, active, x0, n_steps, out);
-    case 8: return dispatch_controller<8>(map, model, active, x0, n_steps, out);
-    case 10: return dispatch_controller<10>(map, model, active, x0, n_steps, out);
-    case 12: return dispatch_controller<12>(map, model, active, x0, n_steps, out);
-    case 14: return dispatch_controller<14>(map, model, active, x0, n_steps, out);
-    case 16: return dispatch_controller<16>(map, model, active, x0, n_steps, out);
-    case 18: return dispatch_controller<18>(map, model, active, x0, n_steps, out);
-    case 20: return dispatch_controller<20>(map, model, active, x0, n_steps, out);
-    case 22: return dispatch_controller<22>(map, model, active, x0, n_steps, out);
-    default: return dispatch_controller<Eigen::Dynamic>(map, model, active, x0, n_steps, out);
+    case 4: return run_step_map<4>(map, model, active, x0, n_steps, out);
+    case 6: return run_step_map<6>(map, model, active, x0, n_steps, out);
+    case 8: return run_step_map<8>(map, model, active, x0, n_steps, out);
+    case 10: return run_step_map<10>(map, model, active, x0, n_steps, out);
+    case 12: return run_step_map<12>(map, model, active, x0, n_steps, out);
+    case 14: return run_step_map<14>(map, model, active, x0, n_steps, out);
+    case 16: return run_step_map<16>(map, model, active, x0, n_steps, out);
+    case 18: return run_step_map<18>(map, model, active, x0, n_steps, out);
+    case 20: return run_step_map<20>(map, model, active, x0, n_steps, out);
+    case 22: return run_step_map<22>(map, model, active, x0, n_steps, out);
+    default: return run_step_map<Eigen::Dynamic>(map, model, active, x0, n_steps, out);
   }
 }
 
@@ -151,29 +158,8 @@ Eigen::Index run_rk4(const StepMap& map, const AmmModel& model, Controller& acti
 Eigen::Index run_cvode(CvodeStepper& cvode, const AmmModel& model, Controller& active,
                        const Eigen::Ref<const Eigen::VectorXd>& x0, Eigen::Index n_steps,
                        double period, const detail::TrajectoryView& out) {
-  const int theta = AmmModel::hub_angle_index();
-  const int theta_dot = model.hub_velocity_index();
-  const Eigen::MatrixXd& C = model.state_space().C;
-  const Eigen::Index n = x0.size();
-  auto control = [&](const Eigen::VectorXd& x) {
-    return std::visit(
-        Overloaded{[](OpenLoop&) { return 0.0; },
-                   [&](PdController& c) { return c.step(x(theta), x(theta_dot)); },
-                   [&](DelayedFeedbackController& c) { return c.step(x(theta)); },
-                   [&](StateFeedbackController& c) { return c.step(x); }},
-        active);
-  };
-  Eigen::VectorXd x = x0;
-  for (Eigen::Index k = 0;; ++k) {
-    const double u = control(x);
-    Eigen::Map<Eigen::VectorXd>(out.states + k * n, n) = x;
-    Eigen::Map<Eigen::VectorXd>(out.outputs + k * kNumOutputs, kNumOutputs) = C * x;
-    out.control[k] = u;
-    if (!x.allFinite() || !std::isfinite(u)) return k;
-    if (k == n_steps) break;
-    cvode.advance(x, u, period);
-  }
-  return -1;
+  auto advance = [&](Eigen::VectorXd& x, double u) { cvode.advance(x, u, period); };
+  return dispatch_controller<Eigen::Dynamic>(model, active, x0, advance, n_steps, out);
 }
 
 }  // namespace
