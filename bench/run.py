@@ -30,9 +30,7 @@ def _executables(build_dir: Path) -> list[Path]:
     bench_dir = build_dir / "bench"
     if not bench_dir.is_dir():
         return []
-    return sorted(
-        p for p in bench_dir.glob("bench_*") if p.is_file() and os.access(p, os.X_OK)
-    )
+    return sorted(p for p in bench_dir.glob("bench_*") if p.is_file() and os.access(p, os.X_OK))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -26,6 +26,13 @@ import numpy as np
 from flexarm import _core, controllers
 from flexarm.exceptions import ScenarioError
 from flexarm.schema import param, read_table, short_repr, table_defaults
+from flexarm.signals import (
+    ActuatorTable,
+    DisturbanceTable,
+    NoiseTable,
+    ReferenceTable,
+    loop_signals,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -156,6 +163,10 @@ _TABLES: dict[str, type] = {
     "model": ModelTable,
     "initial_state": InitialStateTable,
     "simulation": SimulationTable,
+    "reference": ReferenceTable,
+    "disturbance": DisturbanceTable,
+    "noise": NoiseTable,
+    "actuator": ActuatorTable,
     "analysis": AnalysisTable,
 }
 
@@ -171,6 +182,10 @@ class ScenarioTables:
     model: ModelTable
     initial_state: InitialStateTable
     simulation: SimulationTable
+    reference: ReferenceTable
+    disturbance: DisturbanceTable
+    noise: NoiseTable
+    actuator: ActuatorTable
     controllers: Mapping[str, Any]
     analysis: AnalysisTable
 
@@ -484,6 +499,15 @@ class Scenario:
         s = self.tables.initial_state
         return read_state_vector(s.values, s.order, self.n_modes, "initial_state.values")
 
+    @cached_property
+    def signals(self) -> dict[str, Any]:
+        """The loop's signals from [reference], [disturbance], [noise] and [actuator], as
+        ``_core.simulate`` keywords (empty at the defaults: the fast path)."""
+        try:
+            return loop_signals(self.tables, self.model, self.rate_hz, self.duration_s)
+        except ValueError as err:
+            raise ScenarioError(f"[reference]: {err}") from None
+
     def effective(self) -> dict[str, Any]:
         """The values the model actually uses, including those derived from the options (and
         those each controller module derives from its table)."""
@@ -526,6 +550,7 @@ class Scenario:
             self.model  # noqa: B018 - physical checks live in the C++ model and _check_derived
         except ValueError as err:
             raise ScenarioError(str(err)) from None
+        self.signals  # noqa: B018 - a reference profile its limits cannot realise
 
 
 def _check_derived(model: _core.AmmModel) -> None:

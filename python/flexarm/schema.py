@@ -30,6 +30,7 @@ def short_repr(value: object) -> str:
     nested thousands of levels deep or megabytes long."""
     return _SHORT.repr(value)
 
+
 __all__ = ["check_choice", "check_number", "param", "read_table", "short_repr", "table_defaults"]
 
 T = TypeVar("T")

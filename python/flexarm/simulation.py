@@ -150,6 +150,11 @@ class Trajectory:
     control : ndarray (N+1,), N m; u_k is held over [t_k, t_k+1)
     outputs : ndarray (N+1, 4): hub angle (rad), hub velocity (rad/s), tip deflection (m),
         tip displacement L theta + w(L) (m)
+    measurements : ndarray (N+1, 5) or None
+        What the controller saw, in ``_core.SENSORS`` order (with noise), when the scenario
+        has signals; None on the fast path.
+    reference : ndarray (N+1,) or None
+        The hub-angle reference r(t_k), rad, when the scenario has one.
     """
 
     controller: str
@@ -158,6 +163,8 @@ class Trajectory:
     states: np.ndarray
     control: np.ndarray
     outputs: np.ndarray
+    measurements: np.ndarray | None = None
+    reference: np.ndarray | None = None
 
     @property
     def theta(self) -> np.ndarray:
@@ -196,8 +203,10 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
 
     Raises the error of the first run that failed, naming its controller."""
     check_run_size(scenario, len(controllers))
+    signals = scenario.signals
     items = [
         (scenario.model, make_controller(scenario, name), scenario.initial_state)
+        + ((signals,) if signals else ())
         for name in controllers
     ]
     result = call_interruptibly(
@@ -222,6 +231,8 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
             result["states"][i],
             result["control"][i],
             result["outputs"][i],
+            result["measurements"][i] if "measurements" in result else None,
+            signals.get("reference"),
         )
         for i, name in enumerate(controllers)
     }
@@ -282,6 +293,7 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
             law,
             scenario.initial_state,
             **options(scenario),
+            **scenario.signals,
             # a state past 1e6 times its scale is no physical run: stop with the time and
             # controller instead of returning 1e233 rad (docs/limits.md)
             divergence_factor=_core.DIVERGENCE_FACTOR,
@@ -295,4 +307,6 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         result["states"],
         result["control"],
         result["outputs"],
+        result.get("measurements"),
+        scenario.signals.get("reference"),
     )

@@ -66,7 +66,16 @@ class SweepSpec:
 
 #: Tables a sweep may vary. The [simulation] and [analysis] tables are common to the whole
 #: batch (one time base, one set of metric definitions), so the grid cannot vary them.
-SWEEPABLE = ("beam", "model", "initial_state", "controllers")
+SWEEPABLE = (
+    "beam",
+    "model",
+    "initial_state",
+    "controllers",
+    "reference",
+    "disturbance",
+    "noise",
+    "actuator",
+)
 
 E = ScenarioError  # the error class of every check of a sweep file
 
@@ -185,7 +194,7 @@ def run_sweep(
         chunk = list(itertools.islice(points, chunk_size))
         if not chunk:
             break
-        items: list[tuple[Any, Any, np.ndarray]] = []
+        items: list[tuple[Any, ...]] = []
         index: list[int | None] = []
         refs: list[str | None] = []  # each point's open-loop reference
         chunk_rows = []
@@ -194,12 +203,14 @@ def run_sweep(
             row["error"] = None
             try:
                 scenario = spec.base.with_overrides(point)
+                signals = scenario.signals  # a point's reference, noise, ... (empty by default)
                 items.append(
                     (
                         scenario.model,
                         make_controller(scenario, spec.controller),
                         scenario.initial_state,
                     )
+                    + ((signals,) if signals else ())
                 )
                 index.append(len(items) - 1)
                 refs.append(_open_loop_key(scenario))
@@ -212,7 +223,7 @@ def run_sweep(
         pending: dict[str, int] = {}
         for i, key in zip(index, refs, strict=True):
             if key is not None and key not in open_loop and key not in pending:
-                model, _, x0 = items[i]  # type: ignore[index]
+                model, _, x0 = items[i][:3]  # type: ignore[index]
                 items.append((model, _core.OpenLoop(), x0))
                 pending[key] = len(items) - 1
         result = call_interruptibly(

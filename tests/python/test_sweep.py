@@ -149,3 +149,18 @@ def test_sweep_refuses_keys_common_to_the_batch(tmp_path):
     path.write_text(SWEEP.replace("start = 0.002", "start = 'a'"))
     with pytest.raises(flexarm.ScenarioError, match=r"tau_s\.start must be a finite number"):
         load_sweep(path)
+
+
+def test_sweep_over_a_signal_key_runs_each_point_with_its_signal(tmp_path):
+    # PD under a constant hub torque d settles at theta = d / kp (static balance of the hub)
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        '[simulation]\nduration_s = 20.0\n[sweep]\ncontroller = "pd"\n'
+        '[sweep.grid]\n"disturbance.torque" = [0.0, 0.01, 0.03]\n'
+    )
+    spec = load_sweep(path)
+    kp = spec.base.tables.controllers["pd"].kp
+    for row in run_sweep(spec):
+        assert row["error"] is None
+        d = row["disturbance.torque"]
+        assert row["hub_angle_steady_state"] == pytest.approx(d / kp, rel=1e-3, abs=1e-9)

@@ -1,0 +1,167 @@
+"""The scenario's loop signals: ``[reference]``, ``[disturbance]``, ``[noise]``, ``[actuator]``.
+
+Each table is a frozen dataclass read by :func:`flexarm.schema.read_table`, like every other
+scenario table; :func:`loop_signals` turns them into the keyword arguments of
+``_core.simulate`` (or the signals entry of a ``_core.simulate_batch`` item): one sample per
+control instant t_k = k / rate, k = 0..N. With every table at its default the dict is empty
+and the loop takes its fast path, so the paper's runs are unchanged.
+
+Where the signals enter the loop: docs/architecture.md, Sec. 2; the sensors and their units:
+docs/theory.md, Sec. 7.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from flexarm import _core
+from flexarm.schema import param
+from flexarm.shaping import reference
+
+__all__ = [
+    "REFERENCE_KINDS",
+    "ActuatorTable",
+    "DisturbanceTable",
+    "NoiseTable",
+    "ReferenceTable",
+    "loop_signals",
+    "reference_profile",
+    "sample_times",
+]
+
+#: ``reference.kind``: "none" regulates to theta = 0; the others are the profiles of
+#: :func:`flexarm.reference` (docs/shaping.md).
+REFERENCE_KINDS = ("none", "step", "trapezoidal", "cycloidal", "bang_bang", "s_curve")
+
+# the profile keys each kind reads (the others of the table are ignored for that kind)
+_PROFILE_KEYS = {
+    "step": (),
+    "trapezoidal": ("max_rate", "max_acceleration"),
+    "cycloidal": ("duration_s",),
+    "bang_bang": ("torque_limit",),
+    "s_curve": ("max_rate", "max_acceleration", "max_jerk"),
+}
+
+
+@dataclass(frozen=True)
+class ReferenceTable:
+    """``[reference]``: the hub-angle reference r(t), a rest-to-rest move from 0 to ``angle``."""
+
+    kind: str = param("none", "profile (none: regulate to 0)", choices=REFERENCE_KINDS)
+    angle: float = param(0.0, "the move, rad")
+    start_s: float = param(0.0, "when the move starts, s", lo=0.0)
+    duration_s: float = param(1.0, "move time, s (cycloidal)", lo=0.0, lo_open=True)
+    max_rate: float = param(1.0, "|r'| limit, rad/s (trapezoidal, s_curve)", lo=0.0, lo_open=True)
+    max_acceleration: float = param(
+        10.0, "|r''| limit, rad/s^2 (trapezoidal, s_curve)", lo=0.0, lo_open=True
+    )
+    max_jerk: float = param(200.0, "|r'''| limit, rad/s^3 (s_curve)", lo=0.0, lo_open=True)
+    torque_limit: float = param(
+        0.5,
+        "u_max, N m (bang_bang: the torque of the move about the rigid inertia)",
+        lo=0.0,
+        lo_open=True,
+    )
+
+
+@dataclass(frozen=True)
+class DisturbanceTable:
+    """``[disturbance]``: steps of hub torque and of tip force, held from their start time."""
+
+    torque: float = param(0.0, "hub torque disturbance, N m (added to u)")
+    torque_start_s: float = param(0.0, "when the torque disturbance starts, s", lo=0.0)
+    tip_force: float = param(0.0, "transverse force at the tip, N")
+    tip_force_start_s: float = param(0.0, "when the tip force starts, s", lo=0.0)
+    tip_force_duration_s: float = param(
+        0.0, "how long the tip force lasts, s (0: to the end of the run)", lo=0.0
+    )
+
+
+@dataclass(frozen=True)
+class NoiseTable:
+    """``[noise]``: Gaussian measurement noise, one standard deviation per sensor, in its
+    unit; counter-based, so a run's noise depends on (seed, sample, sensor) alone."""
+
+    seed: int = param(0, "noise seed", lo=0)
+    hub_angle: float = param(0.0, "rad", lo=0.0)
+    hub_rate: float = param(0.0, "rad/s", lo=0.0)
+    tip_deflection: float = param(0.0, "m", lo=0.0)
+    root_strain: float = param(0.0, "strain (dimensionless)", lo=0.0)
+    tip_acceleration: float = param(0.0, "m/s^2", lo=0.0)
+
+    def std(self) -> dict[str, float]:
+        """Sensor name -> standard deviation, the non-zero ones."""
+        return {s: getattr(self, s) for s in _core.SENSORS if getattr(self, s) > 0.0}
+
+
+@dataclass(frozen=True)
+class ActuatorTable:
+    """``[actuator]``: the hub motor's limits (0: none)."""
+
+    saturation: float = param(0.0, "|u| limit, N m (0: none)", lo=0.0)
+    rate_limit: float = param(0.0, "|du/dt| limit, N m/s (0: none)", lo=0.0)
+
+
+def sample_times(rate_hz: float, duration_s: float) -> np.ndarray:
+    """The control instants t_k = k / rate, k = 0..N, N = round(duration * rate), s."""
+    steps = math.floor(duration_s * rate_hz + 0.5)  # std::llround, as the C++ loop counts
+    return np.arange(steps + 1) / rate_hz
+
+
+def reference_profile(table: ReferenceTable, model: Any) -> Any:
+    """The table's profile (``flexarm.reference``), or None for kind "none". A bang-bang
+    move uses the model's rigid-body inertia J = M[0, 0] about the hub."""
+    if table.kind == "none":
+        return None
+    limits = {key: getattr(table, key) for key in _PROFILE_KEYS[table.kind]}
+    if table.kind == "bang_bang":
+        limits["inertia"] = float(np.asarray(model.mass)[0, 0])
+    return reference(table.kind, table.angle, start_time_s=table.start_s, **limits)
+
+
+def _held_step(t: np.ndarray, value: float, start: float, duration: float = 0.0) -> np.ndarray:
+    on = t >= start - 1e-12 * max(1.0, start)  # the sample at the start time sees it
+    if duration > 0.0:
+        on &= t < start + duration - 1e-12 * max(1.0, start + duration)
+    return np.where(on, value, 0.0)
+
+
+def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> dict[str, Any]:
+    """The signals of the scenario's tables as ``_core.simulate`` keywords (empty when every
+    table is at its default).
+
+    Parameters
+    ----------
+    tables : ScenarioTables
+        Read from ``reference``, ``disturbance``, ``noise`` and ``actuator``.
+    model : AmmModel
+        For the rigid inertia of a bang-bang reference.
+    rate_hz, duration_s : float
+        The loop's rate (Hz) and length (s).
+    """
+    out: dict[str, Any] = {}
+    t = sample_times(rate_hz, duration_s)
+    profile = reference_profile(tables.reference, model)
+    if profile is not None:
+        values = np.asarray(profile.evaluate(t))
+        out["reference"] = np.ascontiguousarray(values[:, 0])
+        out["reference_rate"] = np.ascontiguousarray(values[:, 1])
+    d = tables.disturbance
+    if d.torque != 0.0:
+        out["torque_disturbance"] = _held_step(t, d.torque, d.torque_start_s)
+    if d.tip_force != 0.0:
+        out["tip_force"] = _held_step(t, d.tip_force, d.tip_force_start_s, d.tip_force_duration_s)
+    std = tables.noise.std()
+    if std:
+        out["noise_std"] = std
+        out["noise_seed"] = tables.noise.seed
+    a = tables.actuator
+    if a.saturation > 0.0:
+        out["saturation"] = a.saturation
+    if a.rate_limit > 0.0:
+        out["rate_limit"] = a.rate_limit
+    return out
