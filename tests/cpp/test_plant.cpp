@@ -1,11 +1,13 @@
 // The two plant kinds (sim/plant.hpp): the general path (stage-by-stage RK4 on f(t, x, u, w))
-// against the linear fast path (the RK4 step map), and the AMM's tip-force column and sensor
-// rows against the static cantilever (closed forms).
+// against the linear fast path (the RK4 step map), the AMM's tip-force column and sensor
+// rows against the static cantilever (closed forms), and the nonlinear model as a general
+// plant against the linear model at small motion.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 
 #include "flexarm/config.hpp"
 #include "flexarm/core/error.hpp"
@@ -136,6 +138,75 @@ TEST(GeneralPlant, CvodeOnTheRhsFormMatchesCvodeOnTheLinearForm) {
   const auto linear = flexarm::simulate(m, pd, paper_x0(), o);
   const auto general = flexarm::simulate(flexarm::make_general_plant(m), pd, paper_x0(), o);
   EXPECT_LT(scaled_difference(general.states, linear.states), 1e-6);
+}
+
+// The nonlinear model's equations differ from the linear ones by terms cubic in the motion
+// (theta'^2 H q, theta' q^T H q', q^T H q theta'': docs/theory.md, Eq. (6.6)-(6.8)), so the two
+// plants' trajectories from a state of amplitude a differ by O(a^3): relative to the motion,
+// by O(a^2), a quarter per halving of a. Checked on the fast path (no signals) and on the full
+// path (a tip-force pulse, which also checks the nonlinear plant's tip-force column).
+TEST(NonlinearPlant, DiffersFromTheLinearModelAtSecondOrderInTheAmplitude) {
+  const AmmModel m = model();
+  const flexarm::NonlinearModel nonlinear(m);
+  const flexarm::Plant linear_plant{flexarm::make_plant(m)};
+  const flexarm::Plant nonlinear_plant{flexarm::make_plant(nonlinear)};
+  const flexarm::PdController pd(1.2, 0.8);
+  const flexarm::SimulationOptions o{1000.0, 1.0, 1};
+  for (bool with_force : {false, true}) {
+    double previous = 0.0;
+    for (double a : {2.0, 1.0, 0.5}) {
+      Eigen::VectorXd x0 = Eigen::VectorXd::Zero(6);
+      flexarm::Signals signals;
+      if (with_force) {
+        signals.tip_force = Eigen::VectorXd::Zero(1001);
+        signals.tip_force.head(50).setConstant(0.5 * a);  // N, for 50 ms
+        x0(3) = a;                                        // and a hub rate, rad/s
+      } else {
+        x0 << 0.0, 0.005 * a, 0.0, a, 0.0, 0.0;  // a deflection (m) and a hub rate (rad/s)
+      }
+      const auto lin = flexarm::simulate(linear_plant, pd, x0, o, signals);
+      const auto nl = flexarm::simulate(nonlinear_plant, pd, x0, o, signals);
+      const double difference = scaled_difference(nl.outputs, lin.outputs);
+      std::printf("tip force %d, amplitude %g: relative difference %.3e\n", with_force, a,
+                  difference);
+      EXPECT_LT(difference, 0.01);
+      if (previous > 0.0) EXPECT_NEAR(previous / difference, 4.0, 0.6) << "amplitude " << a;
+      previous = difference;
+    }
+  }
+}
+
+// The general plant's fast path (no signals: fixed-size stage-by-stage RK4) and its full path
+// (a zero reference, which the PD law reads as regulation to 0: dynamic sizes) are the same
+// arithmetic on the same plant, so they agree to rounding.
+TEST(NonlinearPlant, FastAndFullPathsAgreeToRounding) {
+  for (int n : {1, 2, 5}) {
+    const flexarm::NonlinearModel nonlinear(model(n));
+    const flexarm::Plant plant{flexarm::make_plant(nonlinear)};
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * (n + 1));
+    x0(1) = 0.005;
+    x0(n + 1) = 1.0;
+    for (int substeps : {1, 2}) {
+      const flexarm::SimulationOptions o{1000.0, 0.5, substeps};
+      flexarm::Signals zero_reference;
+      zero_reference.reference = Eigen::VectorXd::Zero(501);
+      const flexarm::PdController pd(1.2, 0.8);
+      const auto fast = flexarm::simulate(plant, pd, x0, o);
+      const auto full = flexarm::simulate(plant, pd, x0, o, zero_reference);
+      EXPECT_LT(scaled_difference(fast.states, full.states), 1e-12) << n << " modes";
+    }
+  }
+}
+
+// Far outside the second-order theory M(q) is not positive definite and f returns NaN: the
+// loop stops there with NumericalError instead of returning a wrong trajectory.
+TEST(NonlinearPlant, ADeflectionOutsideTheModelStopsTheRun) {
+  const flexarm::NonlinearModel nonlinear(model(1));
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(4);
+  x0(1) = 2.0;  // 2 m of tip deflection on a 0.9 m arm
+  EXPECT_THROW(flexarm::simulate(flexarm::Plant{flexarm::make_plant(nonlinear)},
+                                 flexarm::OpenLoop{}, x0, {1000.0, 0.1, 1}),
+               flexarm::NumericalError);
 }
 
 }  // namespace

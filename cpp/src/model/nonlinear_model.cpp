@@ -75,7 +75,8 @@ struct detail::NonlinearKernelData {
   const double* r;    // n, M_qq^-1 m0
   const double* Ks;   // n x n, Eq. (6.9)
   const double* s;    // n
-  double schur0, S0, g;
+  const double* tip;  // n, phi(L): the tip force's generalised force [L, phi(L)] (Eq. (7.1))
+  double schur0, S0, g, L;
 };
 
 namespace {
@@ -123,10 +124,14 @@ Forces<N> forces(const KernelData& d, const double* xs) {
 }
 
 template <int N>
-bool rhs_kernel(const KernelData& d, const double* xs, double u, double* xd) noexcept {
+bool rhs_kernel(const KernelData& d, const double* xs, double u, double w, double* xd) noexcept {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
-  const Forces<N> f = forces<N>(d, xs);
+  Forces<N> f = forces<N>(d, xs);
+  if (w != 0.0) {  // the tip force, to first order in the deflection as in the linear model
+    f.f0 += d.L * w;
+    f.fq += w * Eigen::Map<const Vec>(d.tip);
+  }
   Eigen::Map<Vec> q_dot_out(xd + 1), q_ddot(xd + N + 2);
   if (!(f.schur > 0.0)) {
     for (int i = 0; i < 2 * (N + 1); ++i) xd[i] = std::numeric_limits<double>::quiet_NaN();
@@ -162,7 +167,7 @@ void prescribed_kernel(const KernelData& d, const double* xb, double theta, doub
   q_ddot = P * (f.fq - m0 * theta_ddot);
 }
 
-using RhsKernel = bool (*)(const KernelData&, const double*, double, double*) noexcept;
+using RhsKernel = bool (*)(const KernelData&, const double*, double, double, double*) noexcept;
 using PrescribedKernel = void (*)(const KernelData&, const double*, double, double, double,
                                   double*) noexcept;
 
@@ -198,6 +203,7 @@ void NonlinearModel::build() {
   const double rho_a = beam.mass_per_length();
   const double mp = beam.payload_mass;
   const Eigen::VectorXd tip = modes.tip_values();
+  tip_values_ = tip;
 
   // Eq. (6.3): the lateral deflection moves mass away from the axis.
   lateral_inertia_ = (rho_a * modes.integral_of_square()).asDiagonal();
@@ -243,14 +249,21 @@ KernelData NonlinearModel::kernel_data() const noexcept {
                     coupling_solved_.data(),
                     gravity_stiffness_.data(),
                     static_moments_.data(),
+                    tip_values_.data(),
                     schur0_,
                     static_moment0_,
-                    options_.gravity};
+                    options_.gravity,
+                    linear_.beam().length};
 }
 
 bool NonlinearModel::rhs(const Eigen::Ref<const Eigen::VectorXd>& x, double u,
-                         Eigen::Ref<Eigen::VectorXd> x_dot) const noexcept {
-  return Kernels::rhs[n_modes() - 1](kernel_data(), x.data(), u, x_dot.data());
+                         Eigen::Ref<Eigen::VectorXd> x_dot, double tip_force) const noexcept {
+  return rhs(x.data(), u, tip_force, x_dot.data());
+}
+
+bool NonlinearModel::rhs(const double* x, double u, double tip_force,
+                         double* x_dot) const noexcept {
+  return Kernels::rhs[n_modes() - 1](kernel_data(), x, u, tip_force, x_dot);
 }
 
 void NonlinearModel::rhs_prescribed_hub(const Eigen::Ref<const Eigen::VectorXd>& xb,

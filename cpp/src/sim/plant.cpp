@@ -1,6 +1,7 @@
 #include "flexarm/sim/plant.hpp"
 
 #include <Eigen/Cholesky>
+#include <memory>
 #include <string>
 
 #include "flexarm/core/error.hpp"
@@ -82,6 +83,17 @@ GeneralPlant make_general_plant(const AmmModel& model) {
     Eigen::Map<Eigen::VectorXd> dx(dxdt, n);
     dx.noalias() = A * Eigen::Map<const Eigen::VectorXd>(x, n);
     dx += b * u + e * w;
+  };
+  return plant;
+}
+
+GeneralPlant make_plant(const NonlinearModel& model) {
+  GeneralPlant plant;
+  plant.n = model.n_states();
+  plant.read_out = amm_read_out(model.linear());
+  plant.rhs = [m = std::make_shared<const NonlinearModel>(model)](double, const double* x, double u,
+                                                                  double w, double* dxdt) {
+    m->rhs(x, u, w, dxdt);  // false leaves NaN in dxdt: the loop stops at a non-finite state
   };
   return plant;
 }

@@ -5,13 +5,14 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "flexarm/core/error.hpp"
-#include "loop_internal.hpp"
 #include "flexarm/core/limits.hpp"
 #include "flexarm/sim/cvode_integrator.hpp"
 #include "flexarm/sim/rk4_stability.hpp"
 #include "flexarm/sim/step_map.hpp"
+#include "loop_internal.hpp"
 
 namespace flexarm {
 
@@ -227,33 +228,41 @@ Bad run_step_map(const Loop& loop, const StepMap& map, Controller& active,
   return dispatch<N, false>(loop, active, x0, advance, no_derivative, out);
 }
 
-/// Fixed sizes for 1..10 modes (4..22 states); anything else runs with dynamic sizes.
+/// `run(std::integral_constant<int, N>{})` with N the state count fixed at compile time for
+/// 1..10 modes (4..22 states); Eigen::Dynamic for anything else.
+template <class Run>
+Bad with_fixed_size(Eigen::Index n_states, Run&& run) {
+  switch (n_states) {
+    case 4:
+      return run(std::integral_constant<int, 4>{});
+    case 6:
+      return run(std::integral_constant<int, 6>{});
+    case 8:
+      return run(std::integral_constant<int, 8>{});
+    case 10:
+      return run(std::integral_constant<int, 10>{});
+    case 12:
+      return run(std::integral_constant<int, 12>{});
+    case 14:
+      return run(std::integral_constant<int, 14>{});
+    case 16:
+      return run(std::integral_constant<int, 16>{});
+    case 18:
+      return run(std::integral_constant<int, 18>{});
+    case 20:
+      return run(std::integral_constant<int, 20>{});
+    case 22:
+      return run(std::integral_constant<int, 22>{});
+    default:
+      return run(std::integral_constant<int, Eigen::Dynamic>{});
+  }
+}
+
 Bad run_fast(const Loop& loop, const StepMap& map, Controller& active,
              const Eigen::Ref<const Eigen::VectorXd>& x0, const detail::TrajectoryView& out) {
-  switch (x0.size()) {
-    case 4:
-      return run_step_map<4>(loop, map, active, x0, out);
-    case 6:
-      return run_step_map<6>(loop, map, active, x0, out);
-    case 8:
-      return run_step_map<8>(loop, map, active, x0, out);
-    case 10:
-      return run_step_map<10>(loop, map, active, x0, out);
-    case 12:
-      return run_step_map<12>(loop, map, active, x0, out);
-    case 14:
-      return run_step_map<14>(loop, map, active, x0, out);
-    case 16:
-      return run_step_map<16>(loop, map, active, x0, out);
-    case 18:
-      return run_step_map<18>(loop, map, active, x0, out);
-    case 20:
-      return run_step_map<20>(loop, map, active, x0, out);
-    case 22:
-      return run_step_map<22>(loop, map, active, x0, out);
-    default:
-      return run_step_map<Eigen::Dynamic>(loop, map, active, x0, out);
-  }
+  return with_fixed_size(x0.size(), [&](auto size) {
+    return run_step_map<decltype(size)::value>(loop, map, active, x0, out);
+  });
 }
 
 /// x' of the plant, for the accelerometer.
@@ -267,9 +276,13 @@ void plant_derivative(const Plant& plant, Eigen::VectorXd& dx, const Eigen::Vect
   }
 }
 
-/// Stage-by-stage classical RK4 on x' = f(t, x, u, w), `substeps` steps per period.
+/// Stage-by-stage classical RK4 on x' = f(t, x, u, w), `substeps` steps per period, on
+/// vectors of N entries (Eigen::Dynamic: any size, allocated here once).
+template <int N>
 class GeneralRk4 {
  public:
+  using Vector = Eigen::Matrix<double, N, 1>;
+
   GeneralRk4(const GeneralPlant& plant, double period, int substeps)
       : f_(plant.rhs),
         h_(period / substeps),
@@ -280,7 +293,7 @@ class GeneralRk4 {
         k4_(plant.n),
         stage_(plant.n) {}
 
-  void advance(Eigen::VectorXd& x, double u, double w, double t0) noexcept {
+  void advance(Vector& x, double u, double w, double t0) noexcept {
     for (int s = 0; s < substeps_; ++s) {
       const double t = t0 + s * h_;
       f_(t, x.data(), u, w, k1_.data());
@@ -298,8 +311,21 @@ class GeneralRk4 {
   const GeneralPlant::Rhs& f_;
   double h_;
   int substeps_;
-  Eigen::VectorXd k1_, k2_, k3_, k4_, stage_;
+  Vector k1_, k2_, k3_, k4_, stage_;
 };
+
+/// The fast path of a general plant: the paper's loop (no signals, hub sensors) on
+/// stage-by-stage RK4 with N states fixed at compile time.
+template <int N>
+Bad run_general_rk4(const Loop& loop, const GeneralPlant& plant, int substeps, Controller& active,
+                    const Eigen::Ref<const Eigen::VectorXd>& x0,
+                    const detail::TrajectoryView& out) {
+  using Vector = typename GeneralRk4<N>::Vector;
+  GeneralRk4<N> rk4(plant, loop.period, substeps);
+  auto advance = [&](Vector& x, double u, double w, double t) { rk4.advance(x, u, w, t); };
+  auto no_derivative = [](Vector&, const Vector&, double, double, double) {};
+  return dispatch<N, false>(loop, active, x0, advance, no_derivative, out);
+}
 
 /// The full path, any plant and integrator, dynamic sizes.
 Bad run_full(const Loop& loop, const Plant& plant, const SimulationOptions& options,
@@ -326,7 +352,7 @@ Bad run_full(const Loop& loop, const Plant& plant, const SimulationOptions& opti
     };
     return dispatch<Eigen::Dynamic, true>(loop, active, x0, advance, derivative, out);
   }
-  GeneralRk4 rk4(std::get<GeneralPlant>(plant), loop.period, options.substeps);
+  GeneralRk4<Eigen::Dynamic> rk4(std::get<GeneralPlant>(plant), loop.period, options.substeps);
   auto advance = [&](Eigen::VectorXd& x, double u, double w, double t) { rk4.advance(x, u, w, t); };
   return dispatch<Eigen::Dynamic, true>(loop, active, x0, advance, derivative, out);
 }
@@ -396,14 +422,25 @@ RunEnd run_into(const Plant& plant, const Controller& controller,
     CvodeStepper(plant, options.cvode);  // throws, saying how to build it
   }
 
-  const bool fast =
-      linear != nullptr && map && signals.empty() && (needs.sensors & ~kDirectSensors) == 0;
+  // The fast paths: the paper's loop (no signals, hub sensors only) on RK4, by the step map
+  // for a linear plant and by fixed-size stage-by-stage RK4 for a general one.
+  const bool paper_loop = options.integrator == Integrator::Rk4 && signals.empty() &&
+                          (needs.sensors & ~kDirectSensors) == 0;
   if (out.measurements != nullptr) {
     std::fill(out.measurements, out.measurements + samples * runtime::kNumSensors, 0.0);
   }
   Controller active = controller;
-  const Bad bad = fast ? run_fast(loop, *map, active, x0, out)
-                       : run_full(loop, plant, options, map, active, x0, out);
+  Bad bad;
+  if (paper_loop && linear != nullptr) {
+    bad = run_fast(loop, *map, active, x0, out);
+  } else if (paper_loop) {
+    bad = with_fixed_size(nx, [&](auto size) {
+      return run_general_rk4<decltype(size)::value>(loop, std::get<GeneralPlant>(plant),
+                                                    options.substeps, active, x0, out);
+    });
+  } else {
+    bad = run_full(loop, plant, options, map, active, x0, out);
+  }
   if (bad.sample < 0) return {};
 
   RunEnd end;

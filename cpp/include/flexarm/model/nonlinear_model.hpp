@@ -73,12 +73,16 @@ class NonlinearModel {
   /// M(q), (n+1) x (n+1) (Eq. (6.5)). @throws InvalidArgument if x has not n_states() entries.
   Eigen::MatrixXd mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
-  /// x' = f(x, u) (Eq. (6.8)) for the hub torque u, N m. noexcept and allocation-free.
-  /// x and x_dot have n_states() entries (not checked: use derivative() for checked input).
+  /// x' = f(x, u, w) (Eq. (6.8)) for the hub torque u, N m, and the transverse tip force w, N
+  /// (its generalised force [L, phi(L)] w, to first order in the deflection as in the linear
+  /// model, docs/theory.md Eq. (7.1)). noexcept and allocation-free. x and x_dot have
+  /// n_states() entries (not checked: use derivative() for checked input).
   /// @return false, with x_dot set to NaN, if M(q) is not positive definite at x: the deflection
   ///   is far outside the range of the second-order theory (Sec. 6.5).
-  bool rhs(const Eigen::Ref<const Eigen::VectorXd>& x, double u,
-           Eigen::Ref<Eigen::VectorXd> x_dot) const noexcept;
+  bool rhs(const Eigen::Ref<const Eigen::VectorXd>& x, double u, Eigen::Ref<Eigen::VectorXd> x_dot,
+           double tip_force = 0.0) const noexcept;
+  /// rhs() on raw arrays of n_states() doubles: what the loop's general plant calls.
+  bool rhs(const double* x, double u, double tip_force, double* x_dot) const noexcept;
   /// rhs() with checks. @throws InvalidArgument for a wrong size or a non-finite entry,
   /// NumericalError if M(q) is not positive definite at x.
   Eigen::VectorXd derivative(const Eigen::Ref<const Eigen::VectorXd>& x, double u) const;
@@ -120,6 +124,7 @@ class NonlinearModel {
   NonlinearOptions options_;
   Eigen::MatrixXd lateral_inertia_, geometric_stiffness_, hub_inertia_change_, gravity_stiffness_;
   Eigen::VectorXd static_moments_;
+  Eigen::VectorXd tip_values_;  // phi(L)
   // Constant pieces of the kernel (Eq. (6.8)): M_qq^-1, r = M_qq^-1 m0, the hub's Schur
   // complement s0 = J0 - m0^T r, and the coupling m0.
   Eigen::MatrixXd stiffness_qq_, mqq_inverse_;

@@ -9,14 +9,15 @@
 /// Both carry the same linear read-outs: the recorded outputs (rows in the order of Output)
 /// and the sensors (runtime/measurement.hpp), y = Cx x + Cd x' (the tip accelerometer reads x').
 ///
-/// Where plants come from: make_plant(const AmmModel&) below; the nonlinear model of a later
-/// issue adds its make_plant() returning a GeneralPlant here.
+/// Where plants come from: make_plant(const AmmModel&), a LinearPlant, and
+/// make_plant(const NonlinearModel&), a GeneralPlant, below.
 
 #include <Eigen/Core>
 #include <functional>
 #include <variant>
 
 #include "flexarm/model/amm_model.hpp"
+#include "flexarm/model/nonlinear_model.hpp"
 #include "flexarm/runtime/measurement.hpp"
 
 namespace flexarm {
@@ -61,6 +62,13 @@ LinearPlant make_plant(const AmmModel& model);
 /// The same AMM model given by its right-hand side f = A x + b u + e w: the general path,
 /// for tests and as the pattern of a general plant.
 GeneralPlant make_general_plant(const AmmModel& model);
+
+/// The nonlinear model (docs/theory.md, Sec. 6) as a general plant: f(t, x, u, w) is
+/// NonlinearModel::rhs() (tip force w included), on a copy of the model that the plant shares
+/// with its copies; the read-outs are the linear model's (the outputs and sensors of the
+/// deflected beam are linear in the modal coordinates, Eq. (7.1)-(7.3)). Where M(q) is not
+/// positive definite f returns NaN, which the loop reports as a non-finite state.
+GeneralPlant make_plant(const NonlinearModel& model);
 
 /// Number of states of either kind.
 int plant_states(const Plant& plant) noexcept;
