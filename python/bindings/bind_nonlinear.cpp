@@ -24,7 +24,7 @@ NonlinearOptions nonlinear_options(bool geometric_stiffening, double gravity) {
 }  // namespace
 
 void bind_nonlinear(py::module_& m) {
-  py::class_<NonlinearModel>(m, "NonlinearModel", R"doc(
+  py::class_<NonlinearModel> cls(m, "NonlinearModel", R"doc(
 The complete single-link model: the AMM arm with the beam's foreshortening (docs/theory.md,
 Sec. 6): deflection-dependent hub inertia, Coriolis and centrifugal terms, geometric stiffness
 from the centrifugal axial force, optional gravity in the plane of motion.
@@ -45,17 +45,17 @@ geometric_stiffening : bool
     spinning beam softens and diverges past its first frequency.
 gravity : float
     g, m/s^2, >= 0, in the plane of motion (theta = 0 horizontal); 0: horizontal plane.
-)doc")
-      .def(py::init([](const BeamParameters& beam, int n_modes, const std::string& normalization,
-                       const Damping& damping, bool geometric_stiffening, double gravity) {
-             return NonlinearModel(
-                 beam,
-                 AmmOptions{n_modes, parse_mode_normalization(normalization.c_str()), damping},
-                 nonlinear_options(geometric_stiffening, gravity));
-           }),
-           py::arg("beam"), py::arg("n_modes") = 2, py::arg("normalization") = "unit_tip",
-           py::arg_v("damping", Damping{}, "Damping.stiffness_ratio(0.01)"),
-           py::arg("geometric_stiffening") = true, py::arg("gravity") = 0.0)
+)doc");
+  cls.attr("MAX_MODES") = NonlinearModel::kMaxModes;
+  cls.def(py::init([](const BeamParameters& beam, int n_modes, const std::string& normalization,
+                      const Damping& damping, bool geometric_stiffening, double gravity) {
+            return NonlinearModel(
+                beam, AmmOptions{n_modes, parse_mode_normalization(normalization.c_str()), damping},
+                nonlinear_options(geometric_stiffening, gravity));
+          }),
+          py::arg("beam"), py::arg("n_modes") = 2, py::arg("normalization") = "unit_tip",
+          py::arg_v("damping", Damping{}, "Damping.stiffness_ratio(0.01)"),
+          py::arg("geometric_stiffening") = true, py::arg("gravity") = 0.0)
       .def_static(
           "from_linear",
           [](const AmmModel& linear, bool geometric_stiffening, double gravity) {

@@ -111,13 +111,15 @@ Signals signals_from_dict(const py::dict& d) {
                       get("sensors"));
 }
 
-/// AmmModel, LinearPlant or GeneralPlant as a plant.
+/// AmmModel, NonlinearModel, LinearPlant or GeneralPlant as a plant.
 Plant as_plant(const py::handle& obj) {
   if (py::isinstance<AmmModel>(obj)) return make_plant(obj.cast<const AmmModel&>());
+  if (py::isinstance<NonlinearModel>(obj)) return make_plant(obj.cast<const NonlinearModel&>());
   if (py::isinstance<LinearPlant>(obj)) return obj.cast<LinearPlant>();
   if (py::isinstance<GeneralPlant>(obj)) return obj.cast<GeneralPlant>();
-  throw InvalidArgument("model must be an AmmModel, LinearPlant or GeneralPlant, got " +
-                        py::str(py::type::of(obj)).cast<std::string>());
+  throw InvalidArgument(
+      "model must be an AmmModel, NonlinearModel, LinearPlant or GeneralPlant, got " +
+      py::str(py::type::of(obj)).cast<std::string>());
 }
 
 py::dict to_dict(SimulationResult&& r) {
@@ -188,7 +190,11 @@ void bind_sim(py::module_& m) {
                            "x' = f(t, x, u, w) stepped stage by stage (RK4) or by CVODE; "
                            "make_general_plant(model) gives the AMM's in this form.")
       .def_property_readonly("n_states", &GeneralPlant::n_states);
-  m.def("make_plant", &make_plant, py::arg("model"), "The AMM model as a LinearPlant.");
+  m.def("make_plant", py::overload_cast<const AmmModel&>(&make_plant), py::arg("model"),
+        "The AMM model as a LinearPlant.");
+  m.def("make_plant", py::overload_cast<const NonlinearModel&>(&make_plant), py::arg("model"),
+        "The nonlinear model as a GeneralPlant: f is NonlinearModel.rhs with the tip force, "
+        "stepped stage by stage by RK4 or by CVODE (docs/theory.md, Sec. 6).");
   m.def("make_general_plant", &make_general_plant, py::arg("model"),
         "The AMM model as a GeneralPlant given by its right-hand side A x + b u + e w.");
   m.attr("SENSORS") = py::make_tuple(kSensorNames[0], kSensorNames[1], kSensorNames[2],
@@ -196,7 +202,7 @@ void bind_sim(py::module_& m) {
   m.attr("DIVERGENCE_FACTOR") = kDivergenceFactor;
 
   def_simulate(
-      m, "an AmmModel, LinearPlant or GeneralPlant",
+      m, "an AmmModel, NonlinearModel, LinearPlant or GeneralPlant",
       [](const py::object& model, const Controller& controller,
          const Eigen::Ref<const Eigen::VectorXd>& x0, double rate_hz, double duration_s,
          long long substeps, const std::string& integrator, double rtol, double atol,
@@ -223,7 +229,8 @@ void bind_sim(py::module_& m) {
 
 Parameters
 ----------
-model : AmmModel | LinearPlant | GeneralPlant
+model : AmmModel | NonlinearModel | LinearPlant | GeneralPlant
+    A NonlinearModel runs as a GeneralPlant (make_plant): stage-by-stage RK4 or CVODE.
 controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | SumController
 x0 : ndarray, shape (n_states,)
     Initial state in the model's ordering [theta, q, theta', q'].
@@ -346,7 +353,8 @@ Many closed loops with the same options, run in C++ on all cores with the GIL re
 Parameters
 ----------
 items : list of (model, controller, x0) or (model, controller, x0, signals)
-    Model (AmmModel, LinearPlant or GeneralPlant), controller and initial state of each run;
+    Model (AmmModel, NonlinearModel, LinearPlant or GeneralPlant), controller and initial
+    state of each run;
     signals: a dict with the signal keywords of :func:`simulate` (reference, ..., sensors).
 rate_hz, duration_s, substeps, integrator, rtol, atol, method, max_steps
     As for :func:`simulate`, common to every run.

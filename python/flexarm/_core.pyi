@@ -290,6 +290,7 @@ class NonlinearModel:
     gravity : float
         g, m/s^2, >= 0, in the plane of motion (theta = 0 horizontal); 0: horizontal plane.
     """
+    MAX_MODES: typing.ClassVar[int] = 10
     @staticmethod
     def from_linear(linear: AmmModel, geometric_stiffening: bool = True, gravity: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> NonlinearModel:
         """
@@ -1541,7 +1542,7 @@ def rk4_stability(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 
         'fastest_eigenvalue' (max |lambda|, rad/s), 'step' (h, s), 'amplification'
         (max |R(lambda h)|), 'stable' (bool), 'min_substeps' (smallest stable count at rate_hz).
     """
-def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
+def simulate(model: AmmModel | NonlinearModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
     """
     Sampled-data closed loop: the plant integrated by RK4 or CVODE, control held over each period.
     
@@ -1580,9 +1581,15 @@ def make_general_plant(model: AmmModel) -> GeneralPlant:
     """
     The AMM model as a GeneralPlant given by its right-hand side A x + b u + e w.
     """
+@typing.overload
 def make_plant(model: AmmModel) -> LinearPlant:
     """
     The AMM model as a LinearPlant.
+    """
+@typing.overload
+def make_plant(model: NonlinearModel) -> GeneralPlant:
+    """
+    The nonlinear model as a GeneralPlant: f is NonlinearModel.rhs with the tip force, stepped stage by stage by RK4 or by CVODE (docs/theory.md, Sec. 6).
     """
 def simulate_batch(items: list, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, states: bool = False, threads: typing.SupportsInt | typing.SupportsIndex = 0, *, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
     """

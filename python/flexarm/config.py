@@ -100,8 +100,17 @@ class DampingTable:
 
 @dataclass(frozen=True)
 class ModelTable:
-    """``[model]``: the assumed-modes model."""
+    """``[model]``: the assumed-modes model, and the plant the loop drives with it."""
 
+    kind: str = param(
+        "linear",
+        "the plant: the paper's linear AMM, or the complete model of docs/theory.md, Sec. 6 "
+        "(controllers are designed on the linear model either way)",
+        choices=("linear", "nonlinear"),
+    )
+    gravity: float = param(
+        0.0, "g, m/s^2, in the plane of motion (nonlinear only; 0: horizontal plane)", lo=0.0
+    )
     n_modes: int = param(2, "clamped-free assumed modes", lo=1, hi=MAX_MODES)
     normalization: str = param(
         "unit_tip", "mode normalisation", choices=("unit_tip", "mass", "classical")
@@ -494,6 +503,18 @@ class Scenario:
         return model
 
     @cached_property
+    def nonlinear_model(self) -> _core.NonlinearModel:
+        """The complete model of the same arm (docs/theory.md, Sec. 6), with [model] gravity."""
+        return _core.NonlinearModel.from_linear(self.model, gravity=self.tables.model.gravity)
+
+    @property
+    def plant(self) -> _core.AmmModel | _core.NonlinearModel:
+        """What the loop drives, by ``model.kind``: the AMM model (linear, the fast step-map
+        path) or the nonlinear model (a general plant: stage-by-stage RK4 or CVODE). The one
+        place the plant is chosen; the controllers are designed on :attr:`model`."""
+        return self.model if self.tables.model.kind == "linear" else self.nonlinear_model
+
+    @cached_property
     def initial_state(self) -> np.ndarray:
         """x0 in the model's block order [theta, q, theta', q']."""
         s = self.tables.initial_state
@@ -551,6 +572,17 @@ class Scenario:
         except ValueError as err:
             raise ScenarioError(str(err)) from None
         self.signals  # noqa: B018 - a reference profile its limits cannot realise
+        m = self.tables.model
+        if m.kind == "linear" and m.gravity != 0.0:
+            raise ScenarioError(
+                f"model.gravity = {m.gravity:g} m/s^2 needs model.kind = 'nonlinear' (the "
+                "linear AMM is the arm in the horizontal plane); set model.kind or gravity = 0"
+            )
+        if m.kind == "nonlinear" and m.n_modes > _core.NonlinearModel.MAX_MODES:
+            raise ScenarioError(
+                f"model.n_modes = {m.n_modes} is more than the nonlinear model's "
+                f"{_core.NonlinearModel.MAX_MODES} (its fixed-size kernel)"
+            )
 
 
 def _check_derived(model: _core.AmmModel) -> None:

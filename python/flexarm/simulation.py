@@ -199,13 +199,13 @@ class Trajectory:
 
 
 def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajectory]:
-    """Simulate several controllers on the scenario in one C++ batch (all cores).
+    """Simulate several controllers on the scenario's plant in one C++ batch (all cores).
 
     Raises the error of the first run that failed, naming its controller."""
     check_run_size(scenario, len(controllers))
     signals = scenario.signals
     items = [
-        (scenario.model, make_controller(scenario, name), scenario.initial_state)
+        (scenario.plant, make_controller(scenario, name), scenario.initial_state)
         + ((signals,) if signals else ())
         for name in controllers
     ]
@@ -242,7 +242,11 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
     """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
     sampled loop is one matrix: PD and state feedback (eig(Phi - Gamma K), Phi and Gamma the
     exact zero-order hold) and DFS (the lifted loop, its persistent root z = 1 left out).
-    None for the others (open loop, saturation, sums), whose loop is not judged here."""
+    None for the others (open loop, saturation, sums), whose loop is not judged here, and for
+    a nonlinear plant (the linear loop is only its motion near rest; its run is stopped at
+    the divergence bound instead)."""
+    if scenario.tables.model.kind != "linear":
+        return None
     model = scenario.model
     if isinstance(controller, _core.DelayedFeedbackController):
         loop = _core.dfs_delay_loop(model, controller.gain)
@@ -261,7 +265,7 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
 
 
 def run(scenario: Scenario, controller: str) -> Trajectory:
-    """Simulate ``controller`` on the scenario's model from its initial state.
+    """Simulate ``controller`` on the scenario's plant (``model.kind``) from its initial state.
 
     Raises
     ------
@@ -289,7 +293,7 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         result = call_interruptibly(
             f"simulating {controller}",
             _core.simulate,
-            scenario.model,
+            scenario.plant,
             law,
             scenario.initial_state,
             **options(scenario),

@@ -206,7 +206,7 @@ def run_sweep(
                 signals = scenario.signals  # a point's reference, noise, ... (empty by default)
                 items.append(
                     (
-                        scenario.model,
+                        scenario.plant,
                         make_controller(scenario, spec.controller),
                         scenario.initial_state,
                     )

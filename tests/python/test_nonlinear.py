@@ -14,6 +14,8 @@ from helpers import assert_same_set, match_unordered
 from scipy import linalg
 
 import flexarm
+from flexarm import _core
+from flexarm.config import load_scenario
 
 
 def chebyshev(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -228,3 +230,139 @@ def test_spinup_example_against_the_static_cantilever():
     assert broken.diverged_at is not None
     passes_w1 = next(t for t in fast.time if ex.hub_motion(t, 10.0)[1] > w1)
     assert broken.diverged_at > passes_w1
+
+
+# ---- the nonlinear model as the loop's plant (model.kind = "nonlinear") ---------------------
+
+
+def free_motion_model() -> flexarm.NonlinearModel:
+    """The paper's arm with a payload, 2 modes, no damping: energy is conserved (Eq. (6.11))."""
+    beam = flexarm.BeamParameters()
+    beam.payload_mass, beam.payload_inertia = 0.05, 2e-5
+    return flexarm.NonlinearModel(beam, n_modes=2, damping=flexarm.Damping.rayleigh(0.0, 0.0))
+
+
+def large_motion() -> np.ndarray:
+    """A hub at 30 rad/s with 5 cm of mode 1 and -5 mm of mode 2 (unit-tip modes: metres)."""
+    return np.array([0.0, 0.05, -0.005, 30.0, 0.0, 0.0])
+
+
+def drift(model: flexarm.NonlinearModel, states: np.ndarray, quantity: str) -> float:
+    """max_k |Q(x_k) - Q(x_0)| / |Q(x_0)| for the energy or the angular momentum."""
+    values = np.array([getattr(model, quantity)(x) for x in states])
+    return float(np.abs(values - values[0]).max() / abs(values[0]))
+
+
+@pytest.mark.cvode
+def test_cvode_conserves_energy_and_momentum_at_its_tolerance():
+    """Free motion for 10 s through the loop's general-plant path with CVODE (Adams, re-started
+    every 10 ms): the relative drift of the energy and of the angular momentum is of the order
+    of the relative tolerance and falls with it (printed for docs/nonlinear.md, Sec. 1, by
+    ``pytest -s -k cvode_conserves``)."""
+    model = free_motion_model()
+    drifts = {}
+    for rtol in (1e-8, 1e-10):
+        r = _core.simulate(
+            model,
+            _core.OpenLoop(),
+            large_motion(),
+            rate_hz=100.0,
+            duration_s=10.0,
+            integrator="cvode",
+            method="adams",
+            rtol=rtol,
+            atol=1e-14,
+        )
+        drifts[rtol] = (
+            drift(model, r["states"], "energy"),
+            drift(model, r["states"], "angular_momentum"),
+        )
+        print(
+            f"CVODE (Adams) rtol {rtol:g}: energy drift {drifts[rtol][0]:.3e}, "
+            f"angular momentum drift {drifts[rtol][1]:.3e} over 10 s"
+        )
+    for rtol, (energy, momentum) in drifts.items():
+        assert energy < 10 * rtol
+        assert momentum < 10 * rtol
+    assert drifts[1e-10][0] < drifts[1e-8][0] / 10
+
+
+def test_the_loops_rk4_energy_drift_falls_at_order_four():
+    """The same free motion on the loop's stage-by-stage RK4 (1 kHz, 1, 2 and 4 substeps): the
+    drift falls by 2^4 or more per halving of the step (docs/nonlinear.md, Sec. 1)."""
+    model = free_motion_model()
+    drifts = []
+    for substeps in (1, 2, 4):
+        r = _core.simulate(
+            model,
+            _core.OpenLoop(),
+            large_motion(),
+            rate_hz=1000.0,
+            duration_s=10.0,
+            substeps=substeps,
+        )
+        drifts.append(drift(model, r["states"][::10], "energy"))
+        print(f"RK4 h = {1e-3 / substeps:.2e} s: energy drift {drifts[-1]:.3e} over 10 s")
+    orders = np.log2(np.array(drifts[:-1]) / np.array(drifts[1:]))
+    assert np.all(orders > 3.8), orders
+    assert drifts[-1] < 1e-7
+
+
+def test_a_nonlinear_scenario_runs_the_nonlinear_plant():
+    """``model.kind`` chooses the plant of simulation.run and run_many: the same runs as
+    simulate() on the scenario's NonlinearModel, and not those of the linear model."""
+    base = load_scenario(overrides={"initial_state.values": [0, 0.01, 0, 2.0, 0, 0]})
+    scenario = base.with_overrides({"model.kind": "nonlinear"})
+    direct = _core.simulate(
+        flexarm.NonlinearModel.from_linear(base.model),
+        _core.PdController(1.2, 0.8),
+        scenario.initial_state,
+    )
+    from flexarm.simulation import run, run_many
+
+    one = run(scenario, "pd")
+    many = run_many(scenario, ["pd", "open"])
+    np.testing.assert_array_equal(one.states, direct["states"])
+    np.testing.assert_array_equal(many["pd"].states, direct["states"])
+    linear = run(base, "pd")
+    assert (
+        np.abs(linear.tip_deflection - one.tip_deflection).max()
+        > 1e-4 * np.abs(one.tip_deflection).max()
+    )
+
+
+def test_scenario_gravity_swings_the_hanging_arm_as_a_compound_pendulum():
+    """An arm hanging in a vertical plane (model.gravity, theta = -pi/2) swinging 0.02 rad in open
+    loop: its frequency is the compound pendulum's sqrt(g S0 / J0), S0 = rho A L^2 / 2 and
+    J0 = I_h + rho A L^3 / 3, to the beam's flexibility (its first mode is 25x faster)."""
+    g = 9.81
+    scenario = load_scenario(
+        overrides={
+            "model.kind": "nonlinear",
+            "model.gravity": g,
+            "initial_state.values": [-math.pi / 2 + 0.02, 0, 0, 0, 0, 0],
+            "simulation.duration_s": 6.0,
+        }
+    )
+    from flexarm.simulation import run
+
+    theta = run(scenario, "open").theta + math.pi / 2
+    t = np.arange(theta.size) / scenario.rate_hz
+    downward = np.flatnonzero((theta[:-1] > 0) & (theta[1:] <= 0))
+    crossings = t[downward] + theta[downward] / (theta[downward] - theta[downward + 1]) / 1e3
+    period = float(np.mean(np.diff(crossings)))
+    beam = scenario.model.beam
+    rho_a, L = beam.mass_per_length, beam.length
+    pendulum = math.sqrt(g * rho_a * L**2 / 2 / (beam.hub_inertia + rho_a * L**3 / 3))
+    assert 2 * math.pi / period == pytest.approx(pendulum, rel=5e-3)
+
+
+def test_model_kind_and_gravity_are_checked():
+    with pytest.raises(flexarm.ScenarioError, match=r"model\.kind"):
+        load_scenario(overrides={"model.kind": "quadratic"})
+    with pytest.raises(flexarm.ScenarioError, match=r"model\.gravity.*nonlinear"):
+        load_scenario(overrides={"model.gravity": 9.81})
+    with pytest.raises(flexarm.ScenarioError, match=r"model\.gravity"):
+        load_scenario(overrides={"model.kind": "nonlinear", "model.gravity": -1.0})
+    with pytest.raises(flexarm.ScenarioError, match="n_modes = 12"):
+        load_scenario(overrides={"model.kind": "nonlinear", "model.n_modes": 12})
