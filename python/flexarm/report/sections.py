@@ -10,6 +10,7 @@ from flexarm.report.document import FigureBlock, Paragraph, Section, Table
 from flexarm.report.fidelity import convergence_section, verification_section
 from flexarm.report.figures import label, reduction_bar_figure, response_figure
 from flexarm.report.lqr import lqr_section
+from flexarm.report.nonlinear import nonlinear_section
 from flexarm.report.paper import paper_section
 from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS
@@ -59,6 +60,14 @@ def scenario_section(ctx: ReportContext) -> Section:
             f"{list(x0.values)} read as `{x0.order}` → block order "
             f"{[float(f'{v:.3g}') for v in eff['initial_state_block_order']]}",
             "state order " + ", ".join(eff["state_order"]),
+        ],
+        [
+            "plant",
+            "linear AMM"
+            if t.model.kind == "linear"
+            else "nonlinear model (docs/theory.md, Sec. 6)"
+            + (f", gravity {t.model.gravity:g} m/s²" if t.model.gravity else ""),
+            "paper: linear; `model.kind`, section 'Linear vs nonlinear'",
         ],
         ["paper's LQR gain", f"{list(lqr.gain)} read as `{lqr.gain_order}`", "paper Sec. 4.2"],
         [
@@ -222,6 +231,7 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     metrics_section,
     stability_section,
     lqr_section,
+    nonlinear_section,
     convergence_section,
     verification_section,
 ]
