@@ -28,6 +28,7 @@ __all__ = [
     "DisturbanceTable",
     "NoiseTable",
     "ReferenceTable",
+    "describe",
     "loop_signals",
     "reference_profile",
     "sample_times",
@@ -165,3 +166,34 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     if a.rate_limit > 0.0:
         out["rate_limit"] = a.rate_limit
     return out
+
+
+def describe(tables: Any) -> list[str]:
+    """One line per active signal table, for the command line's summary (empty when the
+    loop has no signals)."""
+    lines = []
+    r = tables.reference
+    if r.kind != "none":
+        keys = ", ".join(f"{k} {getattr(r, k):g}" for k in _PROFILE_KEYS[r.kind])
+        lines.append(
+            f"reference: {r.kind} move to {r.angle:g} rad from {r.start_s:g} s"
+            + (f" ({keys})" if keys else "")
+        )
+    d = tables.disturbance
+    if d.torque != 0.0:
+        lines.append(f"disturbance: hub torque {d.torque:g} N m from {d.torque_start_s:g} s")
+    if d.tip_force != 0.0:
+        until = f" for {d.tip_force_duration_s:g} s" if d.tip_force_duration_s > 0 else ""
+        lines.append(
+            f"disturbance: tip force {d.tip_force:g} N from {d.tip_force_start_s:g} s{until}"
+        )
+    std = tables.noise.std()
+    if std:
+        noise = ", ".join(f"{k} {v:g}" for k, v in std.items())
+        lines.append(f"noise (std, SI units): {noise}; seed {tables.noise.seed}")
+    a = tables.actuator
+    if a.saturation > 0 or a.rate_limit > 0:
+        limits = [f"|u| <= {a.saturation:g} N m"] if a.saturation > 0 else []
+        limits += [f"|du/dt| <= {a.rate_limit:g} N m/s"] if a.rate_limit > 0 else []
+        lines.append(f"actuator: {', '.join(limits)}")
+    return lines

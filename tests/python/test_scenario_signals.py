@@ -117,3 +117,44 @@ def test_saturation_bounds_the_torque_and_matches_the_loop_given_by_hand():
 def test_bad_signal_keys_are_named(key, value, words):
     with pytest.raises(flexarm.ScenarioError, match=words.replace(".", r"\.")):
         load_scenario(overrides={key: value})
+
+
+def test_cli_set_overrides_a_key_and_prints_the_signals(capsys):
+    from flexarm.__main__ import main
+
+    code = main(
+        [
+            "simulate",
+            "--controller",
+            "pd",
+            "--set",
+            "reference.kind=step",
+            "--set",
+            "reference.angle=0.25",
+            "--set",
+            "noise.hub_angle=1e-4",
+            "--set",
+            "simulation.duration_s=10",
+            "--json",
+        ]
+    )
+    assert code == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["scenario"]["reference"] == {**out["scenario"]["reference"], "kind": "step"}
+    assert out["scenario"]["reference"]["angle"] == 0.25
+    assert out["scenario"]["noise"]["hub_angle"] == 1e-4
+    # PD regulates to the step: the hub ends at it (10 s, Kp 1.2, Kd 0.8: settled)
+    assert abs(out["metrics"]["hub_angle"]["steady_state"] - 0.25) < 1e-3
+
+
+@pytest.mark.parametrize("value", ["reference.angle", "=1", "reference.angle="])
+def test_cli_set_needs_key_equals_value(value, capsys):
+    from flexarm.__main__ import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["simulate", "--controller", "pd", "--set", value])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--set: must be KEY=VALUE" in err[0]

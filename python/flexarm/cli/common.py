@@ -7,12 +7,13 @@ import json
 import sys
 from typing import IO, Any
 
-from flexarm.config import Scenario, load_scenario
+from flexarm.config import Scenario, load_scenario, tomllib
 from flexarm.io import to_jsonable
 
 __all__ = [
     "add_scenario_arguments",
     "emit_json",
+    "override_argument",
     "path_argument",
     "progress",
     "scenario_from_args",
@@ -39,6 +40,29 @@ def add_scenario_arguments(parser: argparse.ArgumentParser, *, modes: bool = Tru
         parser.add_argument(
             "--modes", type=int, metavar="N", help="number of assumed modes (model.n_modes)"
         )
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        type=override_argument,
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one scenario key, e.g. --set beam.payload_mass=0.05 (a TOML value; "
+        "a bare word is a string); repeatable, applied after --scenario",
+    )
+
+
+def override_argument(text: str) -> tuple[str, Any]:
+    """argparse ``type`` of --set: ``KEY=VALUE`` with VALUE read as a TOML value (``0.05``,
+    ``[1, 2]``, ``true``, ``"x"``), or as a string when it is a bare word (``cycloidal``)."""
+    key, sep, value = text.partition("=")
+    key, value = key.strip(), value.strip()
+    if not sep or not key or not value:
+        raise argparse.ArgumentTypeError(f"must be KEY=VALUE, got {text!r}")
+    try:
+        return key, tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        return key, value
 
 
 def scenario_from_args(args: argparse.Namespace, **overrides: Any) -> Scenario:
@@ -46,6 +70,7 @@ def scenario_from_args(args: argparse.Namespace, **overrides: Any) -> Scenario:
     extra: dict[str, Any] = {k: v for k, v in overrides.items() if v is not None}
     if getattr(args, "modes", None) is not None:
         extra["model.n_modes"] = args.modes
+    extra.update(dict(getattr(args, "overrides", None) or []))
     return load_scenario(getattr(args, "scenario", None), extra)
 
 

@@ -8,6 +8,7 @@ from typing import IO
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, path_argument, scenario_from_args
 from flexarm.io import atomic_write, check_output_file
+from flexarm.signals import describe as describe_signals
 from flexarm.simulation import CONTROLLERS, DESCRIPTIONS, Trajectory
 from flexarm.simulation import run as run_scenario
 
@@ -102,6 +103,8 @@ def run(args: argparse.Namespace) -> int:
         else f"  plant integrator: CVODE {sim['cvode_method'].upper()}, rtol "
         f"{sim['cvode_rtol']:g}, atol {sim['cvode_atol']:g}, restarted every period"
     )
+    for line in describe_signals(scenario.tables):
+        print(f"  {line}")
     for key, label, unit in (
         ("hub_angle", "hub angle", "rad"),
         ("hub_velocity", "hub velocity", "rad/s"),
