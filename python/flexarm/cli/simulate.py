@@ -97,6 +97,10 @@ def run(args: argparse.Namespace) -> int:
         f"x0 (block order) = {scenario.initial_state.tolist()}"
     )
     sim = scenario.section("simulation")
+    model = scenario.tables.model
+    if model.kind != "linear":
+        gravity = f", gravity {model.gravity:g} m/s^2" if model.gravity else ""
+        print(f"  plant: the nonlinear model (model.kind = {model.kind}{gravity})")
     print(
         f"  plant integrator: RK4, {scenario.substeps} step(s) per period"
         if scenario.integrator == "rk4"
