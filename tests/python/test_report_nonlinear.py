@@ -28,7 +28,7 @@ def test_slow_slews_agree_and_the_difference_grows_as_the_rate_squared():
     tip deflection, and a difference relative to the peak 4 times as large (the square of the
     amplitude), for both loops; a slow slew agrees to well under 1 % of its peak."""
     scenario = load_scenario()
-    runs = compare_slews(scenario, [(20.0, 1.0), (40.0, 1.0)], settle_s=0.5)
+    runs = compare_slews(scenario, [(20.0, 1.0), (40.0, 1.0)], settle_s=1.0)
     by_key = {(c.angle_deg, c.loop): c for c in runs}
     for loop in ("pd", "dfs+pd"):
         small, large = by_key[(20.0, loop)], by_key[(40.0, loop)]

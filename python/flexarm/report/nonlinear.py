@@ -38,8 +38,11 @@ SLEWS: tuple[tuple[float, float], ...] = ((10.0, 2.0), (45.0, 1.5), (90.0, 1.0),
 SWEEP_TIMES_S = tuple(float(t) for t in np.geomspace(3.0, 0.35, 14))
 #: The linear model's error levels (fractions of the peak tip deflection) located in the sweep.
 THRESHOLDS = (0.01, 0.05, 0.20)
-#: Simulated time after the slowest move, s: the residual vibration is read after the move.
+#: Simulated time after the slowest move, s.
 SETTLE_S = 2.0
+#: The residual vibration is max |w(L)| from this long after the move's end on, s (the hub
+#: of the slower loops is still arriving just after it).
+RESIDUAL_AFTER_S = 0.5
 #: The loops of the comparison (the scenario's PD, and DFS plus the same PD).
 LOOPS = ("pd", "dfs+pd")
 
@@ -73,7 +76,7 @@ class SlewComparison:
     tip_error : float
         max_t |w_nl - w_lin| / max |w_nl|: the linear model's error, a fraction of the peak.
     residual_linear, residual_nonlinear : float
-        max |w(L, t)| after the move (t >= move time), m.
+        max |w(L, t)| from RESIDUAL_AFTER_S after the move on, m.
     time, tip_linear, tip_nonlinear : ndarray
         The tip deflections, m, at the control instants (s).
     error : str or None
@@ -167,7 +170,7 @@ def compare_slews(
         w_lin, w_nl = out[i, :, 2], out[i + 1, :, 2]
         if errors:
             w_lin, w_nl = np.full_like(w_lin, np.nan), np.full_like(w_nl, np.nan)
-        after = t >= move - 1e-12
+        after = t >= move + RESIDUAL_AFTER_S - 1e-12
         peak_nl = float(np.abs(w_nl).max())
         comparisons.append(
             SlewComparison(
@@ -351,7 +354,8 @@ def nonlinear_section(ctx: ReportContext) -> Section:
             "(`model.kind`). Rest-to-rest cycloidal slews of increasing speed, tracked by the "
             "scenario's PD and by DFS plus the same PD; the error is the largest difference "
             "in tip deflection, as a fraction of the nonlinear model's peak, and the residual "
-            "vibration the largest tip deflection after the move."
+            f"vibration the largest tip deflection from {RESIDUAL_AFTER_S:g} s after the move "
+            "on."
             + (f" The nonlinear runs include gravity g = {gravity:g} m/s²." if gravity else "")
         ),
         Table(
