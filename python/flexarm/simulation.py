@@ -198,10 +198,14 @@ class Trajectory:
         return names, table
 
 
-def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajectory]:
+def run_many(
+    scenario: Scenario, controllers: Sequence[str], failed: dict[str, str] | None = None
+) -> dict[str, Trajectory]:
     """Simulate several controllers on the scenario's plant in one C++ batch (all cores).
 
-    Raises the error of the first run that failed, naming its controller."""
+    Raises the error of the first run that failed, naming its controller; or, given a dict
+    ``failed``, leaves the runs that did not complete out of the result and puts their
+    messages there (an unstable law bends the nonlinear model's beam out of its range)."""
     check_run_size(scenario, len(controllers))
     signals = scenario.signals
     items = [
@@ -217,11 +221,13 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
         **options(scenario),
     )
     for name, error, kind in zip(controllers, result["errors"], result["error_kinds"], strict=True):
-        if kind == "numerical":
+        if kind is not None and kind != "invalid" and failed is not None:
+            failed[name] = error
+        elif kind == "numerical":
             raise NumericalError(f"{name}: {error}")
-        if kind == "invalid":
+        elif kind == "invalid":
             raise InvalidParameterError(f"{name}: {error}")
-        if kind is not None:
+        elif kind is not None:
             raise FlexarmError(f"{name}: {error}")
     return {
         name: Trajectory(
@@ -235,6 +241,7 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
             signals.get("reference"),
         )
         for i, name in enumerate(controllers)
+        if failed is None or name not in failed
     }
 
 

@@ -37,3 +37,21 @@ def test_slow_slews_agree_and_the_difference_grows_as_the_rate_squared():
         assert large.peak_tip_linear == pytest.approx(2 * small.peak_tip_linear, rel=1e-9)
         ratio = large.tip_error / small.tip_error
         assert ratio == pytest.approx(4.0, rel=0.1), (loop, large.tip_error, small.tip_error)
+
+
+def test_on_the_nonlinear_plant_the_unstable_printed_gain_is_left_out():
+    """The paper's printed LQR gain is unstable (its closed loop has a root in the right
+    half-plane, test_report_context.py); on the nonlinear plant its growing run bends the beam
+    out of the model's range, and the report leaves that run out and says so, with the rest."""
+    from flexarm.report.context import PAPER_CONTROLLERS, build_context
+    from flexarm.report.sections import responses_section
+
+    ctx = build_context(
+        load_scenario(overrides={"model.kind": "nonlinear", "simulation.duration_s": 1.0})
+    )
+    assert ctx.lqr.paper.stable is False
+    assert set(ctx.left_out) == {"lqr-paper"}
+    assert "non-finite" in ctx.left_out["lqr-paper"]
+    assert set(ctx.trajectories) == set(PAPER_CONTROLLERS) - {"lqr-paper"}
+    text = " ".join(b.text for b in responses_section(ctx).blocks if hasattr(b, "text"))
+    assert "left out" in text

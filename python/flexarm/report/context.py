@@ -62,6 +62,8 @@ class ReportContext:
     metrics: dict[str, dict[str, Any]]
     open_loop_peaks_hz: np.ndarray
     progress: Callable[[str], None] = field(default=lambda message: None)
+    #: Runs left out because they did not complete (on a nonlinear plant), with the reason.
+    left_out: dict[str, str] = field(default_factory=dict)
 
     @property
     def closed_loop(self) -> list[str]:
@@ -103,7 +105,11 @@ def build_context(
     analysis = scenario.tables.analysis
     spectra: dict[str, Spectrum] = {}
     progress(f"  simulating {', '.join(controllers)} (one C++ batch)")
-    trajectories = run_many(scenario, controllers)
+    # on the nonlinear plant an unstable law (the paper's printed LQR gain) bends the beam out
+    # of the model's range: that run is left out and said so, instead of ending the report
+    left_out: dict[str, str] | None = None if scenario.tables.model.kind == "linear" else {}
+    trajectories = run_many(scenario, controllers, left_out)
+    controllers = tuple(trajectories)
     for name in controllers:
         spectra[name] = psd(
             trajectories[name].tip_deflection,
@@ -122,4 +128,4 @@ def build_context(
         )
         for name, traj in trajectories.items()
     }
-    return ReportContext(scenario, trajectories, spectra, metrics, peaks, progress)
+    return ReportContext(scenario, trajectories, spectra, metrics, peaks, progress, left_out or {})

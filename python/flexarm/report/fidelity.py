@@ -161,6 +161,9 @@ def verification_figure(results: dict[str, dict[str, Any]]) -> Figure:
 
 def verification_section(ctx: ReportContext) -> Section:
     s = ctx.scenario
+    nonlinear = s.tables.model.kind != "linear"
+    if nonlinear:  # the exact zero-order hold exists for the linear model only
+        s = s.with_overrides({"model.kind": "linear", "model.gravity": 0.0})
     results = verify_scenario(s, list(ctx.trajectories), history=True)
     rows = []
     for name, r in results.items():
@@ -192,6 +195,13 @@ def verification_section(ctx: ReportContext) -> Section:
             "substeps; N(ωh)⁵/120 is the phase-error estimate for the fastest mode after N "
             "steps (an upper estimate: it ignores damping and the mode's share of the signal). "
             "`python -m flexarm verify` prints the same table."
+            + (
+                " The scenario's plant is the nonlinear model, which has no exact map: the "
+                "table is for the linear model of the same arm (the nonlinear plant's RK4 and "
+                "CVODE are checked by energy and momentum, docs/nonlinear.md)."
+                if nonlinear
+                else ""
+            )
         ),
         Table(
             [

@@ -109,6 +109,10 @@ def responses_section(ctx: ReportContext) -> Section:
             "paper's weights, beside the paper's printed gain (Figure 7)."
         )
     ]
+    for name, reason in ctx.left_out.items():
+        blocks.append(
+            Paragraph(f"**{label(name)} is left out: its run did not complete** ({reason}).")
+        )
     open_traj, open_spec = ctx.trajectories["open"], ctx.spectra["open"]
     for name, traj in ctx.trajectories.items():
         number = PAPER_FIGURES.get(name)
