@@ -74,6 +74,16 @@ void bind_control(py::module_& m) {
            "parts : list of controllers, at least 2 (copied).")
       .def_property_readonly("parts", &SumController::parts)
       .def_property_readonly("name", &SumController::name);
+
+  py::class_<PdFeedforwardController>(m, "PdFeedforwardController",
+                                      "u = kp (r - theta) + kd (r' - theta') + J r'': PD on the "
+                                      "tracking error with the rigid-body torque feed-forward "
+                                      "(inertia J, kg m^2; 0: none).")
+      .def(py::init<double, double, double>(), py::arg("kp"), py::arg("kd"), py::arg("inertia"))
+      .def_property_readonly("kp", &PdFeedforwardController::kp)
+      .def_property_readonly("kd", &PdFeedforwardController::kd)
+      .def_property_readonly("inertia", &PdFeedforwardController::inertia)
+      .def_property_readonly("name", &PdFeedforwardController::name);
 }
 
 }  // namespace flexarm::python

@@ -64,10 +64,13 @@ Eigen::VectorXd optional_signal(const py::object& value) {
 Signals make_signals(const py::object& reference, const py::object& reference_rate,
                      const py::object& torque_disturbance, const py::object& tip_force,
                      const py::object& noise_std, std::uint64_t noise_seed, double saturation,
-                     double rate_limit, const py::object& sensors) {
+                     double rate_limit, const py::object& sensors,
+                     const py::object& reference_acceleration, const py::object& shaper_weights) {
   Signals s;
   s.reference = optional_signal(reference);
   s.reference_rate = optional_signal(reference_rate);
+  s.reference_acceleration = optional_signal(reference_acceleration);
+  s.shaper_weights = optional_signal(shaper_weights);
   s.torque_disturbance = optional_signal(torque_disturbance);
   s.tip_force = optional_signal(tip_force);
   if (!noise_std.is_none()) {
@@ -90,7 +93,8 @@ Signals make_signals(const py::object& reference, const py::object& reference_ra
 Signals signals_from_dict(const py::dict& d) {
   static const char* const keys[] = {"reference",  "reference_rate", "torque_disturbance",
                                      "tip_force",  "noise_std",      "noise_seed",
-                                     "saturation", "rate_limit",     "sensors"};
+                                     "saturation", "rate_limit",     "sensors",
+                                     "reference_acceleration",       "shaper_weights"};
   for (const auto& [key, value] : d) {
     const std::string k = key.cast<std::string>();
     bool known = false;
@@ -98,7 +102,7 @@ Signals signals_from_dict(const py::dict& d) {
     if (!known) {
       throw InvalidArgument("unknown signal '" + k + "'; allowed: reference, reference_rate, "
                             "torque_disturbance, tip_force, noise_std, noise_seed, saturation, "
-                            "rate_limit, sensors");
+                            "rate_limit, sensors, reference_acceleration, shaper_weights");
     }
   }
   auto get = [&](const char* k) { return d.contains(k) ? py::object(d[k]) : py::object(py::none()); };
@@ -108,7 +112,7 @@ Signals signals_from_dict(const py::dict& d) {
                       d.contains("noise_seed") ? d["noise_seed"].cast<std::uint64_t>() : 0,
                       d.contains("saturation") ? d["saturation"].cast<double>() : inf,
                       d.contains("rate_limit") ? d["rate_limit"].cast<double>() : inf,
-                      get("sensors"));
+                      get("sensors"), get("reference_acceleration"), get("shaper_weights"));
 }
 
 /// AmmModel, LinearPlant or GeneralPlant as a plant.
@@ -134,6 +138,12 @@ constexpr const char* kSignalDoc = R"doc(
 reference, reference_rate : ndarray, shape (N+1,), optional
     Hub-angle reference r(t_k) (rad) and its rate (rad/s), one sample per control instant;
     PD regulates to it, state feedback to x_r = r e_theta + r' e_theta'.
+reference_acceleration : ndarray, shape (N+1,), optional
+    Its acceleration r''(t_k), rad/s^2, read by a feed-forward (PdFeedforwardController).
+shaper_weights : ndarray, optional
+    Input shaper weights w_0..w_{L-1} at the control period (``Shaper.digital(rate).weights``,
+    sum 1): the loop shapes r, r' and r'' sample by sample, y_k = sum_j w_j r_{k-j} with
+    r_{k<0} = r_0 (runtime InputShaper), before the controller reads them.
 torque_disturbance : ndarray, shape (N+1,), optional
     Added to the hub torque, N m, held like u.
 tip_force : ndarray, shape (N+1,), optional
@@ -166,6 +176,7 @@ void def_simulate(py::module_& m, const char* model_type, Function&& body, const
         py::arg("noise_std") = py::none(), py::arg("noise_seed") = 0,
         py::arg("saturation") = inf, py::arg("rate_limit") = inf,
         py::arg("sensors") = py::none(), py::arg("divergence_factor") = 0.0,
+        py::arg("reference_acceleration") = py::none(), py::arg("shaper_weights") = py::none(),
         (std::string("Sampled-data closed loop on ") + model_type + doc).c_str());
 }
 
@@ -204,14 +215,16 @@ void bind_sim(py::module_& m) {
          const py::object& reference_rate, const py::object& torque_disturbance,
          const py::object& tip_force, const py::object& noise_std, std::uint64_t noise_seed,
          double saturation, double rate_limit, const py::object& sensors,
-         double divergence_factor) {
+         double divergence_factor, const py::object& reference_acceleration,
+         const py::object& shaper_weights) {
         const Plant plant = as_plant(model);
         const SimulationOptions options =
             make_options(rate_hz, duration_s, substeps, integrator, rtol, atol, method,
                          max_steps, divergence_factor, plant_states(plant), 1.0);
         const Signals signals =
             make_signals(reference, reference_rate, torque_disturbance, tip_force, noise_std,
-                         noise_seed, saturation, rate_limit, sensors);
+                         noise_seed, saturation, rate_limit, sensors, reference_acceleration,
+                         shaper_weights);
         SimulationResult r;
         {
           py::gil_scoped_release release;
@@ -224,7 +237,7 @@ void bind_sim(py::module_& m) {
 Parameters
 ----------
 model : AmmModel | LinearPlant | GeneralPlant
-controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | SumController
+controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController
 x0 : ndarray, shape (n_states,)
     Initial state in the model's ordering [theta, q, theta', q'].
 rate_hz : float

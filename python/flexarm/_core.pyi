@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
+__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdFeedforwardController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
 class BeamParameters:
     """
     Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
@@ -505,6 +505,24 @@ class StateFeedbackController:
     @property
     def name(self) -> str:
         ...
+class PdFeedforwardController:
+    """
+    u = kp (r - theta) + kd (r' - theta') + J r'': PD on the tracking error with the rigid-body torque feed-forward (inertia J, kg m^2; 0: none).
+    """
+    def __init__(self, kp: typing.SupportsFloat | typing.SupportsIndex, kd: typing.SupportsFloat | typing.SupportsIndex, inertia: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def inertia(self) -> float:
+        ...
+    @property
+    def kd(self) -> float:
+        ...
+    @property
+    def kp(self) -> float:
+        ...
+    @property
+    def name(self) -> str:
+        ...
 class PdSaturatedController:
     """
     u = clip(-(kp (theta - r) + kd (theta' - r')), -u_max, u_max): PD with actuator saturation.
@@ -527,7 +545,7 @@ class SumController:
     """
     u = the sum of its parts' outputs (e.g. PD plus DFS); each part sees the same measurement and reference.
     """
-    def __init__(self, parts: collections.abc.Sequence[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController]) -> None:
+    def __init__(self, parts: collections.abc.Sequence[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController]) -> None:
         """
         parts : list of controllers, at least 2 (copied).
         """
@@ -535,7 +553,7 @@ class SumController:
     def name(self) -> str:
         ...
     @property
-    def parts(self) -> list[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController]:
+    def parts(self) -> list[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController]:
         ...
 class LinearPlant:
     """
@@ -1541,7 +1559,7 @@ def rk4_stability(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 
         'fastest_eigenvalue' (max |lambda|, rad/s), 'step' (h, s), 'amplification'
         (max |R(lambda h)|), 'stable' (bool), 'min_substeps' (smallest stable count at rate_hz).
     """
-def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
+def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0, reference_acceleration: numpy.typing.ArrayLike | None = None, shaper_weights: numpy.typing.ArrayLike | None = None) -> dict:
     """
     Sampled-data closed loop: the plant integrated by RK4 or CVODE, control held over each period.
     

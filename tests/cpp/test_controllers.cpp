@@ -108,4 +108,25 @@ TEST(PdSaturatedController, HandComputedStepsWithinTheLimit) {
   EXPECT_THROW(flexarm::PdSaturatedController(1.2, 0.8, INFINITY), flexarm::InvalidArgument);
 }
 
+TEST(PdFeedforwardController, HandComputedStepWithTheRigidBodyFeedforward) {
+  using flexarm::Sensor;
+  const flexarm::PdFeedforwardController pd(1.2, 0.8, 0.04);
+  flexarm::Measurement y;
+  y.y[static_cast<int>(Sensor::HubAngle)] = 0.1;
+  y.y[static_cast<int>(Sensor::HubRate)] = -0.05;
+  const flexarm::Reference r{0.3, 0.2, 5.0};
+  EXPECT_DOUBLE_EQ(pd.step(y, r), 1.2 * (0.3 - 0.1) + 0.8 * (0.2 + 0.05) + 0.04 * 5.0);
+  // without feed-forward it is the tracking PD
+  const flexarm::PdFeedforwardController plain(1.2, 0.8, 0.0);
+  EXPECT_DOUBLE_EQ(plain.step(y, r), flexarm::PdController(1.2, 0.8).step(y, r));
+  EXPECT_STREQ(flexarm::controller_name(flexarm::Controller{pd}), "pd_ff");
+  EXPECT_EQ(flexarm::controller_needs(flexarm::Controller{pd}).sensors,
+            flexarm::runtime::sensor_bit(Sensor::HubAngle) |
+                flexarm::runtime::sensor_bit(Sensor::HubRate));
+  EXPECT_THROW(flexarm::PdFeedforwardController(NAN, 0.8, 0.0), flexarm::InvalidArgument);
+  EXPECT_THROW(flexarm::PdFeedforwardController(1.2, INFINITY, 0.0), flexarm::InvalidArgument);
+  EXPECT_THROW(flexarm::PdFeedforwardController(1.2, 0.8, -0.1), flexarm::InvalidArgument);
+  EXPECT_THROW(flexarm::PdFeedforwardController(1.2, 0.8, NAN), flexarm::InvalidArgument);
+}
+
 }  // namespace

@@ -15,6 +15,7 @@
 #include "sim/loop_internal.hpp"  // the private counter_normal (cpp/src)
 
 #include "flexarm/core/error.hpp"
+#include "flexarm/shaping/input_shaper.hpp"
 #include "flexarm/sim/batch.hpp"
 #include "flexarm/sim/signals.hpp"
 #include "flexarm/sim/simulate.hpp"
@@ -161,6 +162,58 @@ TEST(Signals, SumOfPdAndDfsIsTheSumOfTheLaws) {
       zero, zero);
   EXPECT_LT(scaled_difference(r.states, expected), 1e-12);
   EXPECT_THROW(flexarm::SumController({flexarm::OpenLoop{}}), flexarm::InvalidArgument);
+}
+
+// The shaper inside the loop: r, r' and r'' each convolved with the digital weights (written
+// out here, r_{k<0} = r_0) before the feed-forward PD reads them.
+TEST(Signals, ShaperShapesReferenceRateAndAccelerationBeforeTheController) {
+  const AmmModel m = model();
+  const flexarm::LinearPlant p = flexarm::make_plant(m);
+  const Eigen::VectorXd w =
+      flexarm::digitize(flexarm::design_shaper(flexarm::ShaperKind::Zvd, 13.3235, 0.01), kT)
+          .weights;
+  ASSERT_GT(w.size(), 50);
+  flexarm::Signals s;
+  s.reference.resize(kSteps + 1);
+  s.reference_rate.resize(kSteps + 1);
+  s.reference_acceleration.resize(kSteps + 1);
+  for (int k = 0; k <= kSteps; ++k) {  // a cycloidal move of 0.3 rad over 0.4 s from 0.1 s
+    const double u = std::clamp((k * kT - 0.1) / 0.4, 0.0, 1.0);
+    const double inside = (u > 0.0 && u < 1.0) ? 1.0 : 0.0;
+    s.reference(k) = 0.3 * (u - std::sin(2 * M_PI * u) / (2 * M_PI));
+    s.reference_rate(k) = inside * 0.3 / 0.4 * (1 - std::cos(2 * M_PI * u));
+    s.reference_acceleration(k) = inside * 0.3 * 2 * M_PI / 0.16 * std::sin(2 * M_PI * u);
+  }
+  s.shaper_weights = w;
+  auto shaped = [&](const Eigen::VectorXd& v, int k) {
+    double y = 0.0;
+    for (int j = 0; j < w.size(); ++j) y += w(j) * v(std::max(k - j, 0));
+    return y;
+  };
+  const double kp = 1.2, kd = 0.8, J = m.mass()(0, 0);
+  const auto r = flexarm::simulate(p, flexarm::PdFeedforwardController(kp, kd, J), paper_x0(),
+                                   {1000.0, 1.0, 1}, s);
+  const Eigen::MatrixXd expected = hand_loop(
+      p,
+      [&](int k, const Eigen::VectorXd& x, double) {
+        return kp * (shaped(s.reference, k) - x(0)) + kd * (shaped(s.reference_rate, k) - x(3)) +
+               J * shaped(s.reference_acceleration, k);
+      },
+      zero, zero);
+  EXPECT_LT(scaled_difference(r.states, expected), 1e-12);
+
+  s.shaper_weights = Eigen::Vector2d(0.5, 0.6);  // sums to 1.1: misses the target
+  try {
+    flexarm::simulate(p, flexarm::PdController(1.2, 0.8), paper_x0(), {1000.0, 1.0, 1}, s);
+    FAIL() << "no error";
+  } catch (const flexarm::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("shaper_weights"), std::string::npos) << e.what();
+  }
+  s.shaper_weights.resize(0);
+  s.reference_acceleration = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(
+      flexarm::simulate(p, flexarm::PdController(1.2, 0.8), paper_x0(), {1000.0, 1.0, 1}, s),
+      flexarm::InvalidArgument);
 }
 
 // The full path (measurement model, signals) with nothing switched on is the fast path.

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "flexarm/core/error.hpp"
+#include "flexarm/runtime/input_shaper.hpp"
 #include "loop_internal.hpp"
 
 namespace flexarm {
@@ -21,8 +22,10 @@ bool Actuator::limits() const noexcept {
 }
 
 bool Signals::empty() const noexcept {
-  return reference.size() == 0 && reference_rate.size() == 0 && torque_disturbance.size() == 0 &&
-         tip_force.size() == 0 && !noise.any() && !actuator.limits() && sensors == 0;
+  return reference.size() == 0 && reference_rate.size() == 0 &&
+         reference_acceleration.size() == 0 && shaper_weights.size() == 0 &&
+         torque_disturbance.size() == 0 && tip_force.size() == 0 && !noise.any() &&
+         !actuator.limits() && sensors == 0;
 }
 
 namespace detail {
@@ -63,6 +66,12 @@ double counter_normal(std::uint64_t seed, std::uint64_t k, std::uint64_t s) noex
 void validate(const Signals& signals, Eigen::Index samples) {
   check_signal("reference", signals.reference, samples);
   check_signal("reference_rate", signals.reference_rate, samples);
+  check_signal("reference_acceleration", signals.reference_acceleration, samples);
+  if (signals.shaper_weights.size() != 0) {
+    const runtime::Status status =
+        runtime::InputShaper<runtime::Dynamic>::check(signals.shaper_weights);
+    if (!status.ok()) throw InvalidArgument(std::string("shaper_weights: ") + status.message);
+  }
   check_signal("torque_disturbance", signals.torque_disturbance, samples);
   check_signal("tip_force", signals.tip_force, samples);
   for (int s = 0; s < runtime::kNumSensors; ++s) {

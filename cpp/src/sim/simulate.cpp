@@ -9,6 +9,7 @@
 #include "flexarm/core/error.hpp"
 #include "loop_internal.hpp"
 #include "flexarm/core/limits.hpp"
+#include "flexarm/runtime/input_shaper.hpp"
 #include "flexarm/sim/cvode_integrator.hpp"
 #include "flexarm/sim/rk4_stability.hpp"
 #include "flexarm/sim/step_map.hpp"
@@ -123,6 +124,14 @@ Bad run_loop(const Loop& loop, Law& law, const Eigen::Ref<const Eigen::VectorXd>
   double u_held = 0.0, w_held = 0.0, u_last = 0.0;
   const Signals* sig = loop.signals;
   const double max_step = Full ? sig->actuator.rate_limit * loop.period : 0.0;
+  // Full path only: the input shaper, one block each for r, r' and r'' (the same weights, so
+  // the shaped rate and acceleration are those of the shaped angle), built before the loop.
+  std::optional<runtime::InputShaper<runtime::Dynamic>> shapers[3];
+  if constexpr (Full) {
+    if (sig->shaper_weights.size() != 0) {
+      for (auto& shaper : shapers) shaper.emplace(sig->shaper_weights);
+    }
+  }
 
   // Periodic checks: a state past the bound (or non-finite) stays so under a growing map,
   // so checking every 64 steps and at the end finds every divergence on the fast path; the
@@ -148,6 +157,16 @@ Bad run_loop(const Loop& loop, Law& law, const Eigen::Ref<const Eigen::VectorXd>
       }
       if (sig->reference.size() != 0) r.angle = sig->reference(k);
       if (sig->reference_rate.size() != 0) r.rate = sig->reference_rate(k);
+      if (sig->reference_acceleration.size() != 0) {
+        r.acceleration = sig->reference_acceleration(k);
+      }
+      if (shapers[0]) {
+        double* parts[3] = {&r.angle, &r.rate, &r.acceleration};
+        for (int i = 0; i < 3; ++i) {
+          if (k == 0) shapers[i]->reset(*parts[i]);  // at rest at r_0 before the run
+          *parts[i] = shapers[i]->step(*parts[i]);
+        }
+      }
     } else {
       y.y[static_cast<int>(Sensor::HubAngle)] = x(i_theta);
       y.y[static_cast<int>(Sensor::HubRate)] = x(i_rate);

@@ -20,6 +20,7 @@
 #include "flexarm/runtime/delayed_feedback.hpp"
 #include "flexarm/runtime/measurement.hpp"
 #include "flexarm/runtime/pd.hpp"
+#include "flexarm/runtime/pd_feedforward.hpp"
 #include "flexarm/runtime/pd_saturated.hpp"
 #include "flexarm/runtime/state_feedback.hpp"
 
@@ -48,12 +49,15 @@ using DelayedFeedbackController = Checked<runtime::DelayedFeedback<runtime::Dyna
 using StateFeedbackController = Checked<runtime::StateFeedback<runtime::Dynamic>>;
 /// u = clamp(-(kp (theta - r) + kd (theta' - r')), +-u_max). runtime/pd_saturated.hpp.
 using PdSaturatedController = Checked<runtime::PdSaturated>;
+/// u = kp (r - theta) + kd (r' - theta') + J r''. runtime/pd_feedforward.hpp.
+using PdFeedforwardController = Checked<runtime::PdFeedforward>;
 
 class SumController;
 
 /// The controllers the loop can run: the one list of laws.
-using Controller = std::variant<OpenLoop, PdController, DelayedFeedbackController,
-                                StateFeedbackController, PdSaturatedController, SumController>;
+using Controller =
+    std::variant<OpenLoop, PdController, DelayedFeedbackController, StateFeedbackController,
+                 PdSaturatedController, SumController, PdFeedforwardController>;
 
 /// u = sum of its parts' outputs (e.g. PD on the hub plus DFS); each part sees the same
 /// measurement and reference. The parts are copied in the constructor; step() allocates

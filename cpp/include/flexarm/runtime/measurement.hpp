@@ -33,10 +33,12 @@ struct Measurement {
   double operator[](Sensor s) const noexcept { return y[static_cast<int>(s)]; }
 };
 
-/// The hub-angle reference r(t_k), rad, and its rate r'(t_k), rad/s (0 and 0: regulation).
+/// The hub-angle reference r(t_k), rad, its rate r'(t_k), rad/s, and its acceleration
+/// r''(t_k), rad/s^2, for a feed-forward (all 0: regulation).
 struct Reference {
   double angle = 0.0;
   double rate = 0.0;
+  double acceleration = 0.0;
 };
 
 /// What a law reads: the sensors it needs, and whether it needs the full state.

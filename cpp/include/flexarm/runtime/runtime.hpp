@@ -11,6 +11,7 @@
 #include "flexarm/runtime/kalman.hpp"
 #include "flexarm/runtime/measurement.hpp"
 #include "flexarm/runtime/pd.hpp"
+#include "flexarm/runtime/pd_feedforward.hpp"
 #include "flexarm/runtime/pd_saturated.hpp"
 #include "flexarm/runtime/plant_step.hpp"
 #include "flexarm/runtime/reference_profile.hpp"

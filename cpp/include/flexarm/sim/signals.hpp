@@ -34,8 +34,14 @@ struct Actuator {
 /// Every optional input of one run. An empty vector is an absent signal; a present one has
 /// one sample per control instant (duration * rate + 1).
 struct Signals {
-  Eigen::VectorXd reference;           ///< hub-angle reference r(t_k), rad
-  Eigen::VectorXd reference_rate;      ///< its rate r'(t_k), rad/s (absent: 0)
+  Eigen::VectorXd reference;       ///< hub-angle reference r(t_k), rad
+  Eigen::VectorXd reference_rate;  ///< its rate r'(t_k), rad/s (absent: 0)
+  /// Its acceleration r''(t_k), rad/s^2, read by a feed-forward (absent: 0).
+  Eigen::VectorXd reference_acceleration;
+  /// Input shaper weights w_0..w_{L-1} at the control period (flexarm::digitize(), weights
+  /// summing to 1): the loop shapes r, r' and r'' by runtime::InputShaper, y_k = sum_j w_j
+  /// r_{k-j} with r_{k<0} = r_0, before the controller reads them. Empty: no shaper.
+  Eigen::VectorXd shaper_weights;
   Eigen::VectorXd torque_disturbance;  ///< added to the hub torque, N m
   Eigen::VectorXd tip_force;           ///< transverse force at the tip, N (Eq. (7.1))
   NoiseOptions noise;
