@@ -19,23 +19,30 @@ from typing import Any
 import numpy as np
 
 from flexarm import _core
+from flexarm.exceptions import InvalidParameterError
 from flexarm.schema import param
-from flexarm.shaping import reference
+from flexarm.shaping import SHAPER_KINDS, model_shaper, reference, shaper
 
 __all__ = [
     "REFERENCE_KINDS",
+    "SHAPERS",
     "ActuatorTable",
     "DisturbanceTable",
     "NoiseTable",
     "ReferenceTable",
+    "loop_shaper",
     "loop_signals",
     "reference_profile",
     "sample_times",
+    "tracked_reference",
 ]
 
 #: ``reference.kind``: "none" regulates to theta = 0; the others are the profiles of
 #: :func:`flexarm.reference` (docs/shaping.md).
 REFERENCE_KINDS = ("none", "step", "trapezoidal", "cycloidal", "bang_bang", "s_curve")
+
+#: ``reference.shaper``: "none", or a kind of :func:`flexarm.shaper` run inside the loop.
+SHAPERS = ("none", *SHAPER_KINDS)
 
 # the profile keys each kind reads (the others of the table are ignored for that kind)
 _PROFILE_KEYS = {
@@ -65,6 +72,17 @@ class ReferenceTable:
         "u_max, N m (bang_bang: the torque of the move about the rigid inertia)",
         lo=0.0,
         lo_open=True,
+    )
+    shaper: str = param("none", "input shaper run in the loop on r, r', r''", choices=SHAPERS)
+    shaper_modes: int = param(1, "modes the shaper is designed on, from the first", lo=1)
+    shaper_vtol: float = param(
+        0.05, "tolerable vibration of the EI kinds, in (0, 1)", lo=0.0, lo_open=True
+    )
+    shaper_frequencies_hz: tuple[float, ...] = param(
+        (), "design the shaper on these frequencies, Hz, instead of the model's modes"
+    )
+    shaper_damping_ratios: tuple[float, ...] = param(
+        (), "their damping ratios (one per frequency, or one for all; empty: 0)"
     )
 
 
@@ -123,6 +141,50 @@ def reference_profile(table: ReferenceTable, model: Any) -> Any:
     return reference(table.kind, table.angle, start_time_s=table.start_s, **limits)
 
 
+def loop_shaper(table: ReferenceTable, model: Any, rate_hz: float) -> Any:
+    """The table's shaper at the control rate (a bound ``DigitalShaper``: ``weights``), designed
+    on ``shaper_frequencies_hz`` and ``shaper_damping_ratios`` when given, otherwise on the
+    model's first ``shaper_modes`` modes (:func:`flexarm.shaping.model_shaper`); or None.
+
+    Raises
+    ------
+    InvalidParameterError
+        A shaper without a reference, more modes than the model has, a vtol outside (0, 1),
+        or a design frequency at or above the Nyquist frequency rate_hz / 2.
+    """
+    if table.shaper == "none":
+        return None
+    if table.kind == "none":
+        raise InvalidParameterError(
+            f"reference.shaper = {table.shaper!r} shapes a reference: set reference.kind to one "
+            f"of {', '.join(REFERENCE_KINDS[1:])}"
+        )
+    try:
+        if table.shaper_frequencies_hz:
+            zeta = table.shaper_damping_ratios or (0.0,)
+            design = shaper(table.shaper, table.shaper_frequencies_hz, zeta, table.shaper_vtol)
+        else:
+            design = model_shaper(table.shaper, model, table.shaper_modes, table.shaper_vtol)
+    except ValueError as err:
+        raise InvalidParameterError(f"reference.shaper_*: {err}") from None
+    return design.digital(rate_hz)
+
+
+def tracked_reference(signals: dict[str, Any]) -> np.ndarray | None:
+    """The hub-angle reference the controller tracks, rad: ``signals["reference"]`` convolved
+    with ``signals["shaper_weights"]`` (y_k = sum_j w_j r_{k-j}, r_{k<0} = r_0) as the loop's
+    shaper does, or unshaped; None without a reference."""
+    r = signals.get("reference")
+    if r is None:
+        return None
+    w = signals.get("shaper_weights")
+    if w is None:
+        return np.asarray(r)
+    w = np.asarray(w, dtype=float)
+    padded = np.concatenate([np.full(w.size - 1, r[0]), r])
+    return np.convolve(padded, w, mode="valid")
+
+
 def _held_step(t: np.ndarray, value: float, start: float, duration: float = 0.0) -> np.ndarray:
     on = t >= start - 1e-12 * max(1.0, start)  # the sample at the start time sees it
     if duration > 0.0:
@@ -139,7 +201,7 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     tables : ScenarioTables
         Read from ``reference``, ``disturbance``, ``noise`` and ``actuator``.
     model : AmmModel
-        For the rigid inertia of a bang-bang reference.
+        For the rigid inertia of a bang-bang reference and the modes of a shaper.
     rate_hz, duration_s : float
         The loop's rate (Hz) and length (s).
     """
@@ -150,6 +212,10 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
         values = np.asarray(profile.evaluate(t))
         out["reference"] = np.ascontiguousarray(values[:, 0])
         out["reference_rate"] = np.ascontiguousarray(values[:, 1])
+        out["reference_acceleration"] = np.ascontiguousarray(values[:, 2])
+    digital = loop_shaper(tables.reference, model, rate_hz)
+    if digital is not None:
+        out["shaper_weights"] = np.asarray(digital.weights)
     d = tables.disturbance
     if d.torque != 0.0:
         out["torque_disturbance"] = _held_step(t, d.torque, d.torque_start_s)

@@ -15,6 +15,7 @@ import numpy as np
 from flexarm import _core, controllers
 from flexarm.config import Scenario, state_names
 from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
+from flexarm.signals import tracked_reference
 
 __all__ = [
     "CONTROLLERS",
@@ -154,7 +155,8 @@ class Trajectory:
         What the controller saw, in ``_core.SENSORS`` order (with noise), when the scenario
         has signals; None on the fast path.
     reference : ndarray (N+1,) or None
-        The hub-angle reference r(t_k), rad, when the scenario has one.
+        The hub-angle reference the controller tracked, r(t_k) (rad), shaped when the
+        scenario's ``reference.shaper`` is set, when the scenario has one.
     """
 
     controller: str
@@ -232,7 +234,7 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
             result["control"][i],
             result["outputs"][i],
             result["measurements"][i] if "measurements" in result else None,
-            signals.get("reference"),
+            tracked_reference(signals),
         )
         for i, name in enumerate(controllers)
     }
@@ -240,8 +242,9 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
 
 def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None:
     """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
-    sampled loop is one matrix: PD and state feedback (eig(Phi - Gamma K), Phi and Gamma the
-    exact zero-order hold) and DFS (the lifted loop, its persistent root z = 1 left out).
+    sampled loop is one matrix: PD (also with feed-forward, whose feedback is the PD) and state
+    feedback (eig(Phi - Gamma K), Phi and Gamma the exact zero-order hold) and DFS (the lifted
+    loop, its persistent root z = 1 left out).
     None for the others (open loop, saturation, sums), whose loop is not judged here."""
     model = scenario.model
     if isinstance(controller, _core.DelayedFeedbackController):
@@ -250,7 +253,7 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
         return float(result.spectral_radius)
     if isinstance(controller, _core.StateFeedbackController):
         K = np.asarray(controller.gain, dtype=float).ravel()
-    elif isinstance(controller, _core.PdController):
+    elif isinstance(controller, (_core.PdController, _core.PdFeedforwardController)):
         K = np.zeros(model.n_states)
         K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
     else:
@@ -308,5 +311,5 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         result["control"],
         result["outputs"],
         result.get("measurements"),
-        scenario.signals.get("reference"),
+        tracked_reference(scenario.signals),
     )

@@ -8,7 +8,18 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from flexarm.cli import lqr, modes, report, scenario, shaper, simulate, stability, sweep, verify
+from flexarm.cli import (
+    lqr,
+    maneuver,
+    modes,
+    report,
+    scenario,
+    shaper,
+    simulate,
+    stability,
+    sweep,
+    verify,
+)
 
 COMMANDS: dict[str, ModuleType] = {
     "modes": modes,
@@ -20,6 +31,7 @@ COMMANDS: dict[str, ModuleType] = {
     "scenario": scenario,
     "verify": verify,
     "shaper": shaper,
+    "maneuver": maneuver,
 }
 
 __all__ = ["COMMANDS"]

@@ -1,0 +1,274 @@
+"""The report's "Slewing maneuver" section (docs/shaping.md, Sec. 9): a rest-to-rest slew
+unshaped and with ZV, ZVD and EI shapers on the first mode and on the first two, and how each
+shaper holds up when a tip payload the design does not know shifts the modes, from the exact
+beam frequencies (closed form (S4)) and from simulation. One C++ batch runs every slew."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from flexarm import _core
+from flexarm.analysis.maneuver import ManeuverMetrics, maneuver_metrics
+from flexarm.config import Scenario
+from flexarm.report.context import ReportContext
+from flexarm.report.document import FigureBlock, Paragraph, Section, Table
+from flexarm.shaping import model_shaper
+from flexarm.simulation import DESCRIPTIONS, Trajectory
+from flexarm.slew import run_slews, slew_scenario, uses_default_slew
+
+__all__ = ["PAYLOADS_KG", "SHAPERS", "maneuver_section"]
+
+#: The shapers compared, each on the first mode and on the first two.
+SHAPERS = ("zv", "zvd", "ei")
+#: The tracking controller of every slew.
+CONTROLLER = "pd-ff"
+#: Each slew's length, s: the move and 1.5 s or more of residual vibration.
+DURATION_S = 2.0
+#: Tip payloads of the robustness study, kg (the paper's beam weighs 0.148 kg); the design
+#: (controller and shaper) is the payload-free arm's throughout.
+PAYLOADS_KG = tuple(float(m) for m in np.linspace(0.0, 0.15, 11))
+
+_LABELS = {"none": "unshaped", "zv": "ZV", "zvd": "ZVD", "ei": "EI"}
+
+
+def _label(kind: str, modes: int) -> str:
+    if kind == "none":
+        return "unshaped"
+    return f"{_LABELS[kind]}, mode 1" if modes == 1 else f"{_LABELS[kind]}, modes 1-{modes}"
+
+
+def _slew_figure(runs: dict[str, Trajectory], two_modes: bool) -> Figure:
+    fig = Figure(figsize=(11, 6.4), layout="constrained")
+    columns = 2 if two_modes else 1
+    axes = np.atleast_2d(fig.subplots(2, columns, sharex=True, squeeze=False))
+    for col in range(columns):
+        modes = col + 1
+        keys = ["unshaped", *(_label(k, modes) for k in SHAPERS)]
+        for key in keys:
+            traj = runs[key]
+            style = {"color": "0.6", "lw": 0.9} if key == "unshaped" else {"lw": 1.0}
+            axes[0, col].plot(traj.time, traj.tip_deflection * 1e3, label=key, **style)
+            axes[1, col].plot(traj.time, traj.control, label=key, **style)
+        axes[0, col].set(
+            ylabel="tip deflection w(L) (mm)",
+            title=f"shapers on mode 1{'' if modes == 1 else ' and 2'}",
+        )
+        axes[1, col].set(xlabel="time (s)", ylabel="hub torque u (N m)")
+        axes[0, col].legend(fontsize=8)
+    return fig
+
+
+def _tradeoff_figure(metrics: dict[str, ManeuverMetrics]) -> Figure:
+    fig = Figure(figsize=(6.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    for key, m in metrics.items():
+        marker = "o" if "modes" not in key else "s"
+        ax.semilogy(m.move_time_s, m.residual_peak_m * 1e3, marker, label=key)
+    ax.set(xlabel="move time (s)", ylabel="residual |w(L)| peak after the move (mm)")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _robustness_figure(
+    payloads: np.ndarray, exact: dict[str, np.ndarray], simulated: dict[str, np.ndarray]
+) -> Figure:
+    fig = Figure(figsize=(7.5, 4.4), layout="constrained")
+    ax = fig.subplots()
+    for kind in SHAPERS:
+        (line,) = ax.plot(payloads, exact[kind], lw=1.2, label=f"{_LABELS[kind]}: (S4) at exact f₁")
+        ax.plot(
+            payloads,
+            simulated[kind],
+            "o",
+            color=line.get_color(),
+            ms=4,
+            label=f"{_LABELS[kind]}: simulated",
+        )
+    ax.axhline(0.05, color="0.5", lw=0.8, ls=":", label="5 %")
+    ax.set(
+        xlabel="tip payload m_p (kg), not known to the design",
+        ylabel="residual vibration, shaped / unshaped",
+        ylim=(0.0, None),
+    )
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def _variants(base: Scenario) -> dict[str, Scenario]:
+    runs = {"unshaped": base.with_overrides({"reference.shaper": "none"})}
+    for modes in range(1, min(base.n_modes, 2) + 1):
+        for kind in SHAPERS:
+            runs[_label(kind, modes)] = base.with_overrides(
+                {"reference.shaper": kind, "reference.shaper_modes": modes}
+            )
+    return runs
+
+
+def maneuver_section(ctx: ReportContext) -> Section:
+    s = ctx.scenario
+    ctx.progress("  slewing maneuver: shaped and unshaped slews, payload robustness")
+    base = slew_scenario(s.with_overrides({"simulation.duration_s": DURATION_S}))
+    nominal = _variants(base)
+    payloads = np.asarray(PAYLOADS_KG)
+    robust: dict[str, Scenario] = {}
+    plants: dict[str, Scenario] = {}
+    plant_of_payload = [base.with_overrides({"beam.payload_mass": m}) for m in payloads]
+    for i, plant in enumerate(plant_of_payload):
+        for kind in ("none", *SHAPERS):
+            key = f"payload {i}, {kind}"
+            robust[key] = nominal[_label(kind, 1)]
+            plants[key] = plant
+    runs = run_slews({**nominal, **robust}, CONTROLLER, plants)
+    metrics = {key: maneuver_metrics(runs[key]) for key in nominal}
+
+    # robustness: the simulated ratio against (S4) of the nominal design at the exact f1
+    design = {
+        kind: model_shaper(kind, base.model, 1, base.tables.reference.shaper_vtol)
+        for kind in SHAPERS
+    }
+    exact_f1 = np.array(
+        [_core.exact_frequencies(p.beam(), 1)[0] / (2 * math.pi) for p in plant_of_payload]
+    )
+    zeta1 = np.array([float(p.model.damping_ratios[0]) for p in plant_of_payload])
+    model_f1 = np.array([p.model.natural_frequencies[0] / (2 * math.pi) for p in plant_of_payload])
+    exact_v = {
+        kind: np.array(
+            [design[kind].residual_vibration(f, z) for f, z in zip(exact_f1, zeta1, strict=True)]
+        )
+        for kind in SHAPERS
+    }
+    peaks = {key: maneuver_metrics(runs[key]).residual_peak_m for key in robust}
+    simulated_v = {
+        kind: np.array(
+            [
+                peaks[f"payload {i}, {kind}"] / peaks[f"payload {i}, none"]
+                for i in range(payloads.size)
+            ]
+        )
+        for kind in SHAPERS
+    }
+
+    t = base.tables.reference
+    f_modes = np.asarray(base.model.natural_frequencies) / (2 * math.pi)
+    rows = []
+    for key, m in metrics.items():
+        digital = base.signals if key == "unshaped" else nominal[key].signals
+        w = digital.get("shaper_weights")
+        rows.append(
+            [
+                key,
+                "-" if w is None else f"{(np.asarray(w).size - 1) / base.rate_hz * 1e3:.1f}",
+                f"{m.move_time_s:.3f}",
+                f"{m.residual_peak_m * 1e3:.4f}",
+                f"{m.residual_rms_m * 1e3:.4f}",
+                f"{m.peak_torque_nm:.3f}",
+                f"{m.overshoot * 100:.2f}",
+                "not settled" if m.settle_time_s is None else f"{m.settle_time_s:.3f}",
+            ]
+        )
+    robust_rows = [
+        [
+            f"{payloads[i]:.3f}",
+            f"{exact_f1[i]:.4f}",
+            f"{model_f1[i]:.4f}",
+            *(f"{exact_v[k][i]:.4f} / {simulated_v[k][i]:.4f}" for k in SHAPERS),
+        ]
+        for i in range(0, payloads.size, 2)
+    ]
+    unshaped = metrics["unshaped"]
+    slew = (
+        f"the default slew ({t.kind}, {t.angle:g} rad from {t.start_s:g} s, at most "
+        f"{t.max_rate:g} rad/s and {t.max_acceleration:g} rad/s², the scenario having no "
+        "[reference])"
+        if uses_default_slew(s)
+        else f"the scenario's `[reference]` ({t.kind}, {t.angle:g} rad from {t.start_s:g} s)"
+    )
+    blocks: list[Paragraph | Table | FigureBlock] = [
+        Paragraph(
+            f"A rest-to-rest slew of the hub: {slew}, tracked by `{CONTROLLER}` "
+            f"({DESCRIPTIONS[CONTROLLER]}) from rest, {DURATION_S:g} s at {base.rate_hz:g} Hz. "
+            "The input shaper runs inside the C++ loop on r, r' and r'' (the digital form of "
+            "docs/shaping.md, Sec. 4), designed on the model's first mode "
+            f"({f_modes[0]:.4g} Hz, ζ = {base.model.damping_ratios[0]:.3g}) or, by convolution, "
+            + (
+                f"on the first two ({f_modes[1]:.4g} Hz, ζ = {base.model.damping_ratios[1]:.3g}). "
+                if base.n_modes >= 2
+                else "(the model has one mode). "
+            )
+            + "Residual vibration is w(L) after the shaped reference has stopped; `python -m "
+            "flexarm maneuver --shaper zvd` prints the same metrics for one shaper."
+        ),
+        Table(
+            [
+                "run",
+                "shaper (ms)",
+                "move time (s)",
+                "residual peak (mm)",
+                "residual RMS (mm)",
+                "peak torque (N m)",
+                "overshoot (%)",
+                "settle, tip 1 mm (s)",
+            ],
+            rows,
+            "Move time: from the last sample at rest to the first at the target of the shaped "
+            "reference (the profile plus the shaper). Residual: from the end of the move to the "
+            "end of the run.",
+        ),
+        FigureBlock(
+            "maneuver_slew.png",
+            _slew_figure(runs, base.n_modes >= 2),
+            "Tip deflection and hub torque of the slew, unshaped (grey) and shaped.",
+        ),
+        FigureBlock(
+            "maneuver_tradeoff.png",
+            _tradeoff_figure(metrics),
+            "Residual vibration against move time: each shaper buys its reduction with its "
+            "duration.",
+        ),
+        Paragraph(
+            "**Robustness to an unknown payload.** A tip mass lowers the modes; controller "
+            "and shapers stay those designed for the payload-free arm. The curve is the "
+            "closed-form residual vibration (S4) of each first-mode shaper at the first exact "
+            "frequency of the arm with the payload (the Euler-Bernoulli hub-beam-payload "
+            "solution, docs/fidelity.md, Sec. 1); the points are simulated: the residual peak "
+            "of the shaped slew over that of the unshaped slew, on the assumed-mode model "
+            "with the payload. The simulated ratio also carries the second mode, which a "
+            "first-mode shaper does not cancel, and the closed loop's small shift of the mode."
+        ),
+        Table(
+            [
+                "payload (kg)",
+                "f₁ exact (Hz)",
+                "f₁ model (Hz)",
+                *(f"{_LABELS[k]}: exact / simulated" for k in SHAPERS),
+            ],
+            robust_rows,
+            "Residual vibration of the shaped slew relative to the unshaped one.",
+        ),
+        FigureBlock(
+            "maneuver_robustness.png",
+            _robustness_figure(payloads, exact_v, simulated_v),
+            "Residual vibration of each first-mode shaper against the tip payload.",
+        ),
+    ]
+    section_metrics: dict[str, Any] = {
+        "maneuver": {
+            "controller": CONTROLLER,
+            "reference": base.section("reference"),
+            "runs": {key: m.to_dict() for key, m in metrics.items()},
+            "residual_reduction_zvd": metrics[_label("zvd", 1)].residual_peak_m
+            / unshaped.residual_peak_m,
+            "robustness": {
+                "payload_kg": payloads.tolist(),
+                "exact_f1_hz": exact_f1.tolist(),
+                "model_f1_hz": model_f1.tolist(),
+                "exact": {k: v.tolist() for k, v in exact_v.items()},
+                "simulated": {k: v.tolist() for k, v in simulated_v.items()},
+            },
+        }
+    }
+    return Section("maneuver", "Slewing maneuver", blocks, section_metrics)

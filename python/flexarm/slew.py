@@ -1,0 +1,196 @@
+"""Rest-to-rest slews of the hub: the scenario set up for a maneuver, and several variants of
+it (shapers, payloads) run in one C++ batch. The metrics are :mod:`flexarm.analysis.maneuver`;
+docs/shaping.md, Sec. 8."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from flexarm import _core
+from flexarm.config import Scenario
+from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
+from flexarm.signals import tracked_reference
+from flexarm.simulation import Trajectory, call_interruptibly, make_controller, options
+
+__all__ = [
+    "DEFAULT_SLEW",
+    "closed_loop_design",
+    "closed_loop_modes",
+    "run_slews",
+    "slew_scenario",
+    "uses_default_slew",
+]
+
+#: The slew used when the scenario's [reference] kind is "none": 0.5 rad from 0.1 s with a
+#: trapezoidal velocity at the [reference] table's limits (1 rad/s, 10 rad/s^2 by default: a
+#: 0.6 s move, peak rigid-body torque J a = 0.41 N m for the paper's arm).
+DEFAULT_SLEW: dict[str, Any] = {
+    "reference.kind": "trapezoidal",
+    "reference.angle": 0.5,
+    "reference.start_s": 0.1,
+}
+
+
+def uses_default_slew(scenario: Scenario) -> bool:
+    """True when the scenario has no reference of its own (kind "none")."""
+    return scenario.tables.reference.kind == "none"
+
+
+def slew_scenario(
+    scenario: Scenario, overrides: Mapping[str, Any] | None = None, *, from_rest: bool = True
+) -> Scenario:
+    """The scenario with its reference (or :data:`DEFAULT_SLEW` if it has none), started from
+    rest (x0 = 0) unless ``from_rest`` is False, with the dotted ``overrides`` on top (None
+    values are skipped), e.g. ``{"reference.shaper": "zvd"}``."""
+    extra: dict[str, Any] = dict(DEFAULT_SLEW) if uses_default_slew(scenario) else {}
+    if from_rest:
+        extra["initial_state.values"] = [0.0] * scenario.model.n_states
+        extra["initial_state.order"] = "block"
+    extra.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    return scenario.with_overrides(extra) if extra else scenario
+
+
+def _feedback_gain(model: Any, law: Any) -> np.ndarray:
+    """K of u = -K x + (terms in r) for the laws whose feedback is a constant gain."""
+    K = np.zeros(model.n_states)
+    w = model.hub_velocity_index
+    if isinstance(law, _core.SumController):
+        return sum((_feedback_gain(model, part) for part in law.parts), K)
+    if isinstance(law, _core.StateFeedbackController):
+        return np.asarray(law.gain, dtype=float).ravel()
+    if isinstance(
+        law, (_core.PdController, _core.PdFeedforwardController, _core.PdSaturatedController)
+    ):
+        K[0], K[w] = law.kp, law.kd  # saturated: its linear range
+        return K
+    if isinstance(law, _core.OpenLoop):
+        return K
+    raise InvalidParameterError(
+        f"the closed-loop modes are computed for PD and state-feedback laws (and their sums), "
+        f"not for {law.name!r} (a delay has infinitely many roots): design the shaper on the "
+        "model's modes instead"
+    )
+
+
+def closed_loop_modes(scenario: Scenario, controller: str) -> list[tuple[float, float]]:
+    """The oscillatory modes of the continuous loop x' = (A - b K) x that the controller
+    closes, as (natural frequency |lambda| / 2 pi in Hz, damping ratio -Re lambda / |lambda|),
+    ascending in frequency: the modes a reference through this loop excites, on which a
+    shaper in the loop is designed (docs/shaping.md, Sec. 8).
+
+    Raises
+    ------
+    InvalidParameterError
+        For a law without a constant feedback gain (delayed feedback).
+    """
+    model = scenario.model
+    K = _feedback_gain(model, make_controller(scenario, controller))
+    A, b = np.asarray(model.A), np.asarray(model.B)[:, 0]
+    roots = np.linalg.eigvals(A - np.outer(b, K))
+    pairs = [(abs(z) / (2 * math.pi), -z.real / abs(z)) for z in roots if z.imag > 0]
+    return sorted(pairs)
+
+
+def closed_loop_design(scenario: Scenario, controller: str, modes: int) -> dict[str, Any]:
+    """The [reference] overrides that design the scenario's shaper on the first ``modes``
+    closed-loop modes of the controller (:func:`closed_loop_modes`).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the loop has fewer oscillatory modes, or the law has no constant gain.
+    """
+    found = closed_loop_modes(scenario, controller)
+    if not 1 <= modes <= len(found):
+        raise InvalidParameterError(
+            f"shaper modes must be in [1, {len(found)}] (the oscillatory modes of the loop "
+            f"closed by {controller}), got {modes}"
+        )
+    return {
+        "reference.shaper_frequencies_hz": [f for f, _ in found[:modes]],
+        "reference.shaper_damping_ratios": [z for _, z in found[:modes]],
+    }
+
+
+def run_slews(
+    runs: Mapping[str, Scenario],
+    controller: str,
+    plants: Mapping[str, Scenario] | None = None,
+) -> dict[str, Trajectory]:
+    """The controller on each scenario, in one C++ batch (all cores).
+
+    Parameters
+    ----------
+    runs : mapping of label -> Scenario
+        Variants of one maneuver (shapers, payloads): the same simulation options and number
+        of modes, any model, reference and shaper. The controller, the reference and the
+        shaper are designed on this scenario (its model, e.g. J = M[0, 0] and the modes).
+    controller : str
+        A registered controller name.
+    plants : mapping of label -> Scenario, optional
+        The scenario whose model a run simulates when it is not the one the run was designed
+        on (e.g. the arm with a payload the design does not know); default: the same.
+
+    Raises
+    ------
+    InvalidParameterError
+        Variants with different simulation options or sizes; a run with bad input.
+    NumericalError
+        A run that diverged (past 1e6 times its scale) or became non-finite, named by label.
+    """
+    scenarios = list(runs.values())
+    if not scenarios:
+        return {}
+    first = scenarios[0]
+    opts = options(first)
+    for label, s in runs.items():
+        plant = (plants or {}).get(label, s)
+        if options(s) != opts or s.n_modes != first.n_modes or plant.n_modes != first.n_modes:
+            raise InvalidParameterError(
+                f"slew {label!r}: every variant must have the simulation options and modes of "
+                f"the first ({opts}, {first.n_modes} modes)"
+            )
+    _core.limits.check_run_size(
+        first.duration_s,
+        first.rate_hz,
+        float(first.substeps),
+        first.model.n_states,
+        float(len(scenarios)),
+    )
+    plants = plants or {}
+    items = [
+        (plants.get(label, s).model, make_controller(s, controller), s.initial_state, s.signals)
+        for label, s in runs.items()
+    ]
+    result = call_interruptibly(
+        f"simulating {len(items)} slews",
+        _core.simulate_batch,
+        items,
+        states=True,
+        divergence_factor=_core.DIVERGENCE_FACTOR,
+        **opts,
+    )
+    for label, error, kind in zip(runs, result["errors"], result["error_kinds"], strict=True):
+        if kind in ("numerical", "divergent"):
+            raise NumericalError(f"slew {label!r} under {controller}: {error}")
+        if kind == "invalid":
+            raise InvalidParameterError(f"slew {label!r} under {controller}: {error}")
+        if kind is not None:
+            raise FlexarmError(f"slew {label!r} under {controller}: {error}")
+    return {
+        label: Trajectory(
+            controller,
+            s.n_modes,
+            result["time"],
+            result["states"][i],
+            result["control"][i],
+            result["outputs"][i],
+            result["measurements"][i] if "measurements" in result else None,
+            tracked_reference(s.signals),
+        )
+        for i, (label, s) in enumerate(runs.items())
+    }
