@@ -166,7 +166,7 @@ def loop_shaper(table: ReferenceTable, model: Any, rate_hz: float) -> Any:
         else:
             design = model_shaper(table.shaper, model, table.shaper_modes, table.shaper_vtol)
     except ValueError as err:
-        raise InvalidParameterError(f"reference.shaper_*: {err}") from None
+        raise InvalidParameterError(f"reference.shaper = {table.shaper!r}: {err}") from None
     return design.digital(rate_hz)
 
 

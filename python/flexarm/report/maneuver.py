@@ -16,9 +16,15 @@ from flexarm.analysis.maneuver import ManeuverMetrics, maneuver_metrics
 from flexarm.config import Scenario
 from flexarm.report.context import ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
-from flexarm.shaping import model_shaper
+from flexarm.shaping import shaper
 from flexarm.simulation import DESCRIPTIONS, Trajectory
-from flexarm.slew import run_slews, slew_scenario, uses_default_slew
+from flexarm.slew import (
+    closed_loop_design,
+    closed_loop_modes,
+    run_slews,
+    slew_scenario,
+    uses_default_slew,
+)
 
 __all__ = ["PAYLOADS_KG", "SHAPERS", "maneuver_section"]
 
@@ -98,14 +104,43 @@ def _robustness_figure(
     return fig
 
 
+#: The run designed on the model's open-loop modes instead, for contrast.
+OPEN_LOOP_RUN = "ZVD, open-loop modes 1-2"
+
+
 def _variants(base: Scenario) -> dict[str, Scenario]:
     runs = {"unshaped": base.with_overrides({"reference.shaper": "none"})}
     for modes in range(1, min(base.n_modes, 2) + 1):
+        design = closed_loop_design(base, CONTROLLER, modes)
         for kind in SHAPERS:
             runs[_label(kind, modes)] = base.with_overrides(
-                {"reference.shaper": kind, "reference.shaper_modes": modes}
+                {"reference.shaper": kind, "reference.shaper_modes": modes, **design}
             )
+    runs[OPEN_LOOP_RUN] = base.with_overrides(
+        {"reference.shaper": "zvd", "reference.shaper_modes": min(base.n_modes, 2)}
+    )
     return runs
+
+
+def _nearest_mode_hz(plant: Scenario, predicted_hz: float) -> float:
+    """The closed-loop mode of the plant nearest the predicted first mode, Hz; NaN if none is
+    within 30 % (the mode has merged or become overdamped)."""
+    found = [f for f, _ in closed_loop_modes(plant, CONTROLLER)]
+    if not found:
+        return math.nan
+    best = min(found, key=lambda f: abs(math.log(f / predicted_hz)))
+    return best if abs(math.log(best / predicted_hz)) < math.log(1.3) else math.nan
+
+
+def _clamped_first_frequency_hz(plant: Scenario) -> float:
+    """The first frequency of the exact beam on a clamped hub with the plant's payload, Hz
+    (docs/fidelity.md, Sec. 1): the hub held by the tracking loop acts as a clamp."""
+    _, mass_ratio, inertia_ratio = _core.exact_beam_ratios(plant.beam())
+    b = _core.exact_eigenvalues(1e12, mass_ratio, inertia_ratio, 1)[0]
+    t = plant.tables.beam
+    ei = t.youngs_modulus * t.width * t.thickness**3 / 12
+    rho_a = t.density * t.width * t.thickness
+    return float((b / t.length) ** 2 * math.sqrt(ei / rho_a) / (2 * math.pi))
 
 
 def maneuver_section(ctx: ReportContext) -> Section:
@@ -123,25 +158,24 @@ def maneuver_section(ctx: ReportContext) -> Section:
             robust[key] = nominal[_label(kind, 1)]
             plants[key] = plant
     runs = run_slews({**nominal, **robust}, CONTROLLER, plants)
-    metrics = {key: maneuver_metrics(runs[key]) for key in nominal}
+    length = base.tables.beam.length
+    metrics = {key: maneuver_metrics(runs[key], length_m=length) for key in nominal}
 
-    # robustness: the simulated ratio against (S4) of the nominal design at the exact f1
-    design = {
-        kind: model_shaper(kind, base.model, 1, base.tables.reference.shaper_vtol)
-        for kind in SHAPERS
-    }
-    exact_f1 = np.array(
-        [_core.exact_frequencies(p.beam(), 1)[0] / (2 * math.pi) for p in plant_of_payload]
+    # robustness: the simulated ratio against (S4) of the nominal design at the first
+    # closed-loop frequency predicted from the exact (clamped) beam's shift with the payload
+    f_design, zeta_design = closed_loop_modes(base, CONTROLLER)[0]
+    vtol = base.tables.reference.shaper_vtol
+    design = {kind: shaper(kind, f_design, zeta_design, vtol) for kind in SHAPERS}
+    clamped = np.array([_clamped_first_frequency_hz(p) for p in plant_of_payload])
+    exact_f1 = f_design * clamped / clamped[0]
+    model_f1 = np.array(
+        [_nearest_mode_hz(p, f) for p, f in zip(plant_of_payload, exact_f1, strict=True)]
     )
-    zeta1 = np.array([float(p.model.damping_ratios[0]) for p in plant_of_payload])
-    model_f1 = np.array([p.model.natural_frequencies[0] / (2 * math.pi) for p in plant_of_payload])
     exact_v = {
-        kind: np.array(
-            [design[kind].residual_vibration(f, z) for f, z in zip(exact_f1, zeta1, strict=True)]
-        )
+        kind: np.array([design[kind].residual_vibration(f, zeta_design) for f in exact_f1])
         for kind in SHAPERS
     }
-    peaks = {key: maneuver_metrics(runs[key]).residual_peak_m for key in robust}
+    peaks = {key: maneuver_metrics(runs[key], length_m=length).residual_peak_m for key in robust}
     simulated_v = {
         kind: np.array(
             [
@@ -153,11 +187,11 @@ def maneuver_section(ctx: ReportContext) -> Section:
     }
 
     t = base.tables.reference
-    f_modes = np.asarray(base.model.natural_frequencies) / (2 * math.pi)
+    f_open = np.asarray(base.model.natural_frequencies) / (2 * math.pi)
+    closed = closed_loop_modes(base, CONTROLLER)
     rows = []
     for key, m in metrics.items():
-        digital = base.signals if key == "unshaped" else nominal[key].signals
-        w = digital.get("shaper_weights")
+        w = nominal[key].signals.get("shaper_weights")
         rows.append(
             [
                 key,
@@ -174,7 +208,7 @@ def maneuver_section(ctx: ReportContext) -> Section:
         [
             f"{payloads[i]:.3f}",
             f"{exact_f1[i]:.4f}",
-            f"{model_f1[i]:.4f}",
+            "none within 30 %" if math.isnan(model_f1[i]) else f"{model_f1[i]:.4f}",
             *(f"{exact_v[k][i]:.4f} / {simulated_v[k][i]:.4f}" for k in SHAPERS),
         ]
         for i in range(0, payloads.size, 2)
@@ -187,19 +221,20 @@ def maneuver_section(ctx: ReportContext) -> Section:
         if uses_default_slew(s)
         else f"the scenario's `[reference]` ({t.kind}, {t.angle:g} rad from {t.start_s:g} s)"
     )
+    modes_text = ", ".join(f"{f:.4g} Hz (ζ = {z:.3g})" for f, z in closed[:2])
     blocks: list[Paragraph | Table | FigureBlock] = [
         Paragraph(
             f"A rest-to-rest slew of the hub: {slew}, tracked by `{CONTROLLER}` "
             f"({DESCRIPTIONS[CONTROLLER]}) from rest, {DURATION_S:g} s at {base.rate_hz:g} Hz. "
             "The input shaper runs inside the C++ loop on r, r' and r'' (the digital form of "
-            "docs/shaping.md, Sec. 4), designed on the model's first mode "
-            f"({f_modes[0]:.4g} Hz, ζ = {base.model.damping_ratios[0]:.3g}) or, by convolution, "
-            + (
-                f"on the first two ({f_modes[1]:.4g} Hz, ζ = {base.model.damping_ratios[1]:.3g}). "
-                if base.n_modes >= 2
-                else "(the model has one mode). "
-            )
-            + "Residual vibration is w(L) after the shaped reference has stopped; `python -m "
+            "docs/shaping.md, Sec. 4). It is designed on the modes of the loop the controller "
+            f"closes, {modes_text}: the first mode, or both by convolution. The model's "
+            f"open-loop modes ({', '.join(f'{f:.4g} Hz' for f in f_open[:2])}) are those of "
+            "a free hub; the PD holds the light hub (I_h is "
+            f"{100 * s.tables.beam.hub_inertia / float(np.asarray(base.model.mass)[0, 0]):.1f} "
+            "% of the arm's inertia J), so the closed loop's first mode is near the clamped "
+            "beam's, and a shaper designed on the open-loop modes (last row) removes little. "
+            "Residual vibration is w(L) after the shaped reference has stopped; `python -m "
             "flexarm maneuver --shaper zvd` prints the same metrics for one shaper."
         ),
         Table(
@@ -231,19 +266,20 @@ def maneuver_section(ctx: ReportContext) -> Section:
         ),
         Paragraph(
             "**Robustness to an unknown payload.** A tip mass lowers the modes; controller "
-            "and shapers stay those designed for the payload-free arm. The curve is the "
-            "closed-form residual vibration (S4) of each first-mode shaper at the first exact "
-            "frequency of the arm with the payload (the Euler-Bernoulli hub-beam-payload "
-            "solution, docs/fidelity.md, Sec. 1); the points are simulated: the residual peak "
-            "of the shaped slew over that of the unshaped slew, on the assumed-mode model "
-            "with the payload. The simulated ratio also carries the second mode, which a "
-            "first-mode shaper does not cancel, and the closed loop's small shift of the mode."
+            "and shapers stay those designed for the payload-free arm (on its first "
+            "closed-loop mode). The curve is the closed-form residual vibration (S4) of each "
+            "shaper at the first mode predicted from the exact beam: the design frequency "
+            "times the shift of the first frequency of the Euler-Bernoulli beam clamped at the "
+            "hub with the payload (docs/fidelity.md, Sec. 1). The points are simulated: the "
+            "residual peak of the shaped slew over that of the unshaped slew, on the "
+            "assumed-mode model with the payload; they also carry the second mode, which a "
+            "first-mode shaper does not cancel, and the change of the closed loop's damping."
         ),
         Table(
             [
                 "payload (kg)",
-                "f₁ exact (Hz)",
-                "f₁ model (Hz)",
+                "f₁ from the exact beam (Hz)",
+                "f₁ closed loop, model (Hz)",
                 *(f"{_LABELS[k]}: exact / simulated" for k in SHAPERS),
             ],
             robust_rows,
@@ -265,7 +301,7 @@ def maneuver_section(ctx: ReportContext) -> Section:
             "robustness": {
                 "payload_kg": payloads.tolist(),
                 "exact_f1_hz": exact_f1.tolist(),
-                "model_f1_hz": model_f1.tolist(),
+                "model_f1_hz": [None if math.isnan(f) else f for f in model_f1],
                 "exact": {k: v.tolist() for k, v in exact_v.items()},
                 "simulated": {k: v.tolist() for k, v in simulated_v.items()},
             },
