@@ -141,6 +141,23 @@ def test_insensitivity_band_of_undamped_zvd_is_the_arccos():
     assert band == pytest.approx([low, 2 * 13.32 - low], rel=1e-9)
 
 
+@pytest.mark.parametrize("kind", SHAPER_KINDS)
+def test_insensitivity_band_edges_are_where_the_simulated_mode_reaches_vtol(kind):
+    # the band at Vtol from the closed form, checked on the exactly simulated damped mode:
+    # V = Vtol at both edges, V <= Vtol inside, V > Vtol just outside
+    f0, zeta, vtol = 13.32, 0.02, 0.05
+    s = flexarm.shaper(kind, f0, zeta, vtol)
+    ((low, high),) = s.insensitivity_band(vtol)
+    assert low < f0 < high
+    a, t = s.amplitudes, s.times_s
+    for edge in (low, high):
+        assert simulated_vibration(a, t, edge, zeta) == pytest.approx(vtol, rel=1e-7)
+    for f in np.linspace(low, high, 9)[1:-1]:
+        assert simulated_vibration(a, t, f, zeta) <= vtol * (1 + 1e-7)
+    assert simulated_vibration(a, t, low * 0.99, zeta) > vtol
+    assert simulated_vibration(a, t, high * 1.01, zeta) > vtol
+
+
 def split(a: np.ndarray, t: np.ndarray, f: float, zeta: float, period: float) -> np.ndarray:
     """(S9) written out: impulse A at (k + alpha) T -> weights at k T and (k + 1) T that keep
     A exp((sigma + i omega_d) t); not yet scaled to sum 1."""
