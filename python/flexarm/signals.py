@@ -30,6 +30,7 @@ __all__ = [
     "DisturbanceTable",
     "NoiseTable",
     "ReferenceTable",
+    "describe",
     "loop_shaper",
     "loop_signals",
     "reference_profile",
@@ -231,3 +232,47 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     if a.rate_limit > 0.0:
         out["rate_limit"] = a.rate_limit
     return out
+
+
+def describe(tables: Any) -> list[str]:
+    """One line per active signal table, for the command line's summary (empty when the
+    loop has no signals)."""
+    lines = []
+    r = tables.reference
+    if r.kind != "none":
+        keys = ", ".join(f"{k} {getattr(r, k):g}" for k in _PROFILE_KEYS[r.kind])
+        lines.append(
+            f"reference: {r.kind} move to {r.angle:g} rad from {r.start_s:g} s"
+            + (f" ({keys})" if keys else "")
+        )
+    if r.shaper != "none":
+        if r.shaper_frequencies_hz:
+            zeta = r.shaper_damping_ratios or (0.0,) * len(r.shaper_frequencies_hz)
+            if len(zeta) == 1:
+                zeta = zeta * len(r.shaper_frequencies_hz)
+            on = ", ".join(
+                f"{f:.4g} Hz (zeta {z:.3g})"
+                for f, z in zip(r.shaper_frequencies_hz, zeta, strict=False)
+            )
+        else:
+            on = f"the model's first {r.shaper_modes} mode(s)"
+        vtol = f", vtol {r.shaper_vtol:g}" if r.shaper in ("ei", "two_hump_ei") else ""
+        lines.append(f"shaper: {r.shaper} on {on}{vtol}, in the loop on r, r', r''")
+    d = tables.disturbance
+    if d.torque != 0.0:
+        lines.append(f"disturbance: hub torque {d.torque:g} N m from {d.torque_start_s:g} s")
+    if d.tip_force != 0.0:
+        until = f" for {d.tip_force_duration_s:g} s" if d.tip_force_duration_s > 0 else ""
+        lines.append(
+            f"disturbance: tip force {d.tip_force:g} N from {d.tip_force_start_s:g} s{until}"
+        )
+    std = tables.noise.std()
+    if std:
+        noise = ", ".join(f"{k} {v:g}" for k, v in std.items())
+        lines.append(f"noise (std, SI units): {noise}; seed {tables.noise.seed}")
+    a = tables.actuator
+    if a.saturation > 0 or a.rate_limit > 0:
+        limits = [f"|u| <= {a.saturation:g} N m"] if a.saturation > 0 else []
+        limits += [f"|du/dt| <= {a.rate_limit:g} N m/s"] if a.rate_limit > 0 else []
+        lines.append(f"actuator: {', '.join(limits)}")
+    return lines

@@ -8,10 +8,9 @@ import math
 from typing import IO
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, path_argument, scenario_from_args
-from flexarm.config import Scenario
 from flexarm.exceptions import InvalidParameterError
 from flexarm.io import atomic_write, check_output_file
-from flexarm.signals import SHAPERS
+from flexarm.signals import SHAPERS, describe
 from flexarm.simulation import CONTROLLERS, DESCRIPTIONS, Trajectory
 from flexarm.slew import closed_loop_design, run_slews, slew_scenario, uses_default_slew
 
@@ -88,25 +87,6 @@ def _write_csv(traj: Trajectory, stream: IO[str]) -> None:
         writer.writerow([f"{row[0]:.17g}", f"{r:.17g}", *(f"{v:.17g}" for v in row[1:])])
 
 
-def _describe(scenario: Scenario) -> str:
-    t = scenario.tables.reference
-    keys = {
-        "step": (),
-        "trapezoidal": (("max_rate", "rad/s"), ("max_acceleration", "rad/s^2")),
-        "cycloidal": (("duration_s", "s"),),
-        "bang_bang": (("torque_limit", "N m"),),
-        "s_curve": (
-            ("max_rate", "rad/s"),
-            ("max_acceleration", "rad/s^2"),
-            ("max_jerk", "rad/s^3"),
-        ),
-    }[t.kind]
-    limits = ", ".join(f"{k} {getattr(t, k):g} {unit}" for k, unit in keys)
-    return f"{t.kind} slew of {t.angle:g} rad from {t.start_s:g} s" + (
-        f" ({limits})" if limits else ""
-    )
-
-
 def run(args: argparse.Namespace) -> int:
     if args.csv is not None:
         check_output_file(args.csv)
@@ -140,25 +120,6 @@ def run(args: argparse.Namespace) -> int:
         atomic_write(args.csv, lambda stream: _write_csv(main, stream))
     model = shaped.model
     freqs = [f / (2 * math.pi) for f in model.natural_frequencies]
-    shaper_text = "none"
-    if kind != "none":
-        r = shaped.tables.reference
-        on = (
-            ", ".join(
-                f"{f:.4g} Hz (zeta {z:.3g})"
-                for f, z in zip(
-                    r.shaper_frequencies_hz,
-                    r.shaper_damping_ratios or [0.0] * len(r.shaper_frequencies_hz),
-                    strict=True,
-                )
-            )
-            if r.shaper_frequencies_hz
-            else f"the model's first {r.shaper_modes} mode(s)"
-        )
-        where = "the closed loop's modes " if args.design_on == "closed-loop" else ""
-        shaper_text = f"{kind} on {where}{on}" + (
-            f", vtol {r.shaper_vtol:g}" if kind in ("ei", "two_hump_ei") else ""
-        )
     if args.json:
         emit_json(
             {
@@ -176,7 +137,8 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     note = " (the default slew: the scenario has no [reference])" if default_slew else ""
-    print(f"{_describe(shaped)}{note}")
+    summary = describe(shaped.tables)
+    print(f"{summary[0]}{note}")
     print(
         f"controller {args.controller}: {DESCRIPTIONS[args.controller]}; "
         f"{'from the scenario x0' if args.from_x0 else 'from rest'}"
@@ -186,8 +148,12 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(
             f"{f:.4g} Hz (zeta {z:.3g})" for f, z in zip(freqs, model.damping_ratios, strict=True)
         )
-        + f"; {shaped.duration_s:g} s at {shaped.rate_hz:g} Hz; shaper: {shaper_text}"
+        + f"; {shaped.duration_s:g} s at {shaped.rate_hz:g} Hz"
     )
+    for line in summary[1:]:
+        if line.startswith("shaper") and args.design_on == "closed-loop":
+            line = line.replace(" on ", " on the closed loop's modes ", 1)
+        print(line)
     labels = list(metrics)
     print(f"  {'':30s}" + "".join(f"{label:>14s}" for label in labels))
     for key, name, unit, factor, fmt in _ROWS:
