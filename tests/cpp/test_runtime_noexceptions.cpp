@@ -13,6 +13,7 @@
 #include "flexarm/runtime/delayed_feedback.hpp"
 #include "flexarm/runtime/error.hpp"
 #include "flexarm/runtime/pd.hpp"
+#include "flexarm/runtime/pd_feedforward.hpp"
 #include "flexarm/runtime/plant_step.hpp"
 #include "flexarm/runtime/state_feedback.hpp"
 
@@ -85,6 +86,16 @@ TEST_F(HandlerTest, NonFiniteGainGoesToTheHandler) {
   rt::DelayedFeedback<rt::Dynamic> dfs(INFINITY, 3);
   EXPECT_EQ(recorded_.calls, 2);
   EXPECT_EQ(dfs.step(1.0), 0.0);
+}
+
+TEST_F(HandlerTest, NegativeInertiaLeavesTheFeedforwardPdAtZero) {
+  rt::PdFeedforward pd(1.2, 0.8, -0.04);
+  EXPECT_EQ(recorded_.calls, 1);
+  EXPECT_EQ(recorded_.code, rt::Error::OutOfRange);
+  EXPECT_FALSE(pd.valid());
+  rt::Measurement y;
+  y.y[static_cast<int>(rt::Sensor::HubAngle)] = 0.3;
+  EXPECT_EQ(pd.step(y, {1.0, 1.0, 10.0}), 0.0);  // the safe state: every gain 0
 }
 
 TEST_F(HandlerTest, BadPlantLeavesTheStateUnchanged) {
