@@ -72,7 +72,7 @@ def _feedback_gain(model: Any, law: Any) -> np.ndarray:
     raise InvalidParameterError(
         f"the closed-loop modes are computed for PD and state-feedback laws (and their sums), "
         f"not for {law.name!r} (a delay has infinitely many roots): design the shaper on the "
-        "model's modes instead"
+        "model's modes or given frequencies instead (flexarm maneuver --design-on scenario)"
     )
 
 
