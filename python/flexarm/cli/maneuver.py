@@ -112,7 +112,9 @@ def run(args: argparse.Namespace) -> int:
     metrics = {}
     for label, traj in trajectories.items():
         try:
-            metrics[label] = maneuver_metrics(traj, args.tip_tolerance)
+            metrics[label] = maneuver_metrics(
+                traj, args.tip_tolerance, length_m=shaped.tables.beam.length
+            )
         except InvalidParameterError as err:
             raise InvalidParameterError(f"{label} run: {err}") from None
     main = trajectories[kind if kind != "none" else "unshaped"]
