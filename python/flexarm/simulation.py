@@ -15,6 +15,7 @@ import numpy as np
 from flexarm import _core, controllers
 from flexarm.config import Scenario, state_names
 from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
+from flexarm.signals import tracked_reference
 
 __all__ = [
     "CONTROLLERS",
@@ -154,7 +155,8 @@ class Trajectory:
         What the controller saw, in ``_core.SENSORS`` order (with noise), when the scenario
         has signals; None on the fast path.
     reference : ndarray (N+1,) or None
-        The hub-angle reference r(t_k), rad, when the scenario has one.
+        The hub-angle reference the controller tracked, r(t_k) (rad), shaped when the
+        scenario's ``reference.shaper`` is set, when the scenario has one.
     """
 
     controller: str
@@ -238,7 +240,7 @@ def run_many(
             result["control"][i],
             result["outputs"][i],
             result["measurements"][i] if "measurements" in result else None,
-            signals.get("reference"),
+            tracked_reference(signals),
         )
         for i, name in enumerate(controllers)
         if failed is None or name not in failed
@@ -247,8 +249,9 @@ def run_many(
 
 def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None:
     """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
-    sampled loop is one matrix: PD and state feedback (eig(Phi - Gamma K), Phi and Gamma the
-    exact zero-order hold) and DFS (the lifted loop, its persistent root z = 1 left out).
+    sampled loop is one matrix: PD (also with feed-forward, whose feedback is the PD) and state
+    feedback (eig(Phi - Gamma K), Phi and Gamma the exact zero-order hold) and DFS (the lifted
+    loop, its persistent root z = 1 left out).
     None for the others (open loop, saturation, sums), whose loop is not judged here, and for
     a nonlinear plant (the linear loop is only its motion near rest; its run is stopped at
     the divergence bound instead)."""
@@ -261,7 +264,7 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
         return float(result.spectral_radius)
     if isinstance(controller, _core.StateFeedbackController):
         K = np.asarray(controller.gain, dtype=float).ravel()
-    elif isinstance(controller, _core.PdController):
+    elif isinstance(controller, (_core.PdController, _core.PdFeedforwardController)):
         K = np.zeros(model.n_states)
         K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
     else:
@@ -319,5 +322,5 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         result["control"],
         result["outputs"],
         result.get("measurements"),
-        scenario.signals.get("reference"),
+        tracked_reference(scenario.signals),
     )

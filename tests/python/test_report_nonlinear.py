@@ -30,7 +30,7 @@ def test_slow_slews_agree_and_the_difference_grows_as_the_rate_squared():
     scenario = load_scenario()
     runs = compare_slews(scenario, [(20.0, 1.0), (40.0, 1.0)], settle_s=1.0)
     by_key = {(c.angle_deg, c.loop): c for c in runs}
-    for loop in ("pd", "dfs+pd"):
+    for loop in ("pd", "dfs-pd"):
         small, large = by_key[(20.0, loop)], by_key[(40.0, loop)]
         assert small.tip_error < 0.01
         assert large.peak_rate == pytest.approx(2 * small.peak_rate, rel=0.01)

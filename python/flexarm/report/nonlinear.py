@@ -43,20 +43,8 @@ SETTLE_S = 2.0
 #: The residual vibration is max |w(L)| from this long after the move's end on, s (the hub
 #: of the slower loops is still arriving just after it).
 RESIDUAL_AFTER_S = 0.5
-#: The loops of the comparison (the scenario's PD, and DFS plus the same PD).
-LOOPS = ("pd", "dfs+pd")
-
-
-def _law(scenario: Scenario, loop: str) -> Any:
-    if loop == "dfs+pd":
-        return _core.SumController(
-            [make_controller(scenario, "dfs"), make_controller(scenario, "pd")]
-        )
-    return make_controller(scenario, loop)
-
-
-def _loop_label(loop: str) -> str:
-    return "DFS + PD" if loop == "dfs+pd" else label(loop)
+#: The loops of the comparison: the scenario's PD, and DFS with a PD outer loop.
+LOOPS = ("pd", "dfs-pd")
 
 
 @dataclass(frozen=True)
@@ -68,7 +56,7 @@ class SlewComparison:
     angle_deg, move_s : float
         The cycloidal move, degrees in s.
     loop : str
-        "pd" or "dfs+pd".
+        A registered controller name ("pd", "dfs-pd").
     peak_rate : float
         max |theta'| of the nonlinear run, rad/s.
     peak_tip_linear, peak_tip_nonlinear : float
@@ -132,7 +120,8 @@ def compare_slews(
     ``error``."""
     duration = max(t for _, t in slews) + settle_s
     linear, nonlinear = _models(scenario)
-    laws = {loop: _law(scenario, loop) for loop in loops}  # designed once, on the linear model
+    # designed once, on the linear model
+    laws = {loop: make_controller(scenario, loop) for loop in loops}
     items, keys = [], []
     for angle, move in slews:
         overrides = {
@@ -221,7 +210,7 @@ def _figure(sweep: list[SlewComparison], fastest: list[SlewComparison]) -> Figur
     for loop in LOOPS:
         points = sorted((c.peak_rate, c.tip_error) for c in sweep if c.loop == loop and not c.error)
         rates, errors = zip(*points, strict=True)
-        left.loglog(rates, errors, marker="o", ms=3, label=_loop_label(loop))
+        left.loglog(rates, errors, marker="o", ms=3, label=label(loop))
     for level in THRESHOLDS:
         left.axhline(level, color="0.6", lw=0.8, ls=":")
     left.set(
@@ -231,7 +220,7 @@ def _figure(sweep: list[SlewComparison], fastest: list[SlewComparison]) -> Figur
     )
     left.legend(fontsize=8)
     for c in fastest:
-        name = _loop_label(c.loop)
+        name = label(c.loop)
         right.plot(c.time, 1e3 * c.tip_nonlinear, lw=1.1, label=f"{name}, nonlinear")
         right.plot(c.time, 1e3 * c.tip_linear, lw=0.9, ls="--", label=f"{name}, linear")
     right.set(
@@ -294,12 +283,12 @@ def nonlinear_section(ctx: ReportContext) -> Section:
     paper = _paper_on_both(ctx)
 
     slew_rows = [
-        [f"{c.angle_deg:g}° in {c.move_s:g} s", _loop_label(c.loop), f"did not complete: {c.error}"]
+        [f"{c.angle_deg:g}° in {c.move_s:g} s", label(c.loop), f"did not complete: {c.error}"]
         + [""] * 5
         if c.error
         else [
             f"{c.angle_deg:g}° in {c.move_s:g} s",
-            _loop_label(c.loop),
+            label(c.loop),
             f"{c.peak_rate:.3g}",
             f"{1e3 * c.peak_tip_nonlinear:.4g}",
             f"{1e3 * c.peak_tip_linear:.4g}",
@@ -322,7 +311,7 @@ def nonlinear_section(ctx: ReportContext) -> Section:
         crossings[loop] = crossing_rates(rates, errors)
         slowest = errors[int(np.argmin(rates))]
         threshold_rows.append(
-            [_loop_label(loop)]
+            [label(loop)]
             + [
                 _rate_cell(v, rates, level, slowest)
                 for v, level in zip(crossings[loop], THRESHOLDS, strict=True)
@@ -352,7 +341,8 @@ def nonlinear_section(ctx: ReportContext) -> Section:
             "deflection (docs/theory.md, Sec. 6). Here the same loops run on both models: the "
             "controllers are designed on the linear model, only the plant changes "
             "(`model.kind`). Rest-to-rest cycloidal slews of increasing speed, tracked by the "
-            "scenario's PD and by DFS plus the same PD; the error is the largest difference "
+            "scenario's PD and by DFS with a PD outer loop (`dfs-pd`); the error is the largest "
+            "difference "
             "in tip deflection, as a fraction of the nonlinear model's peak, and the residual "
             f"vibration the largest tip deflection from {RESIDUAL_AFTER_S:g} s after the move "
             "on."
@@ -379,7 +369,7 @@ def nonlinear_section(ctx: ReportContext) -> Section:
             f"to {SWEEP_TIMES_S[-1]:.3g} s"
             + (
                 "; the faster moves did not complete on the nonlinear model ("
-                + ", ".join(f"{_loop_label(loop)}: {t:.3g} s" for loop, t in failed.items())
+                + ", ".join(f"{label(loop)}: {t:.3g} s" for loop, t in failed.items())
                 + f" and faster): the tip bends by more than {1e3 * biggest:.0f} mm "
                 f"({biggest / s.tables.beam.length:.0%} of the length), out of the second-order "
                 "model's range (docs/theory.md, Sec. 6.5)"
