@@ -8,13 +8,25 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from flexarm.cli import lqr, modes, report, scenario, shaper, simulate, stability, sweep, verify
+from flexarm.cli import (
+    lqr,
+    modes,
+    readings,
+    report,
+    scenario,
+    shaper,
+    simulate,
+    stability,
+    sweep,
+    verify,
+)
 
 COMMANDS: dict[str, ModuleType] = {
     "modes": modes,
     "simulate": simulate,
     "stability": stability,
     "lqr": lqr,
+    "readings": readings,
     "sweep": sweep,
     "report": report,
     "scenario": scenario,

@@ -1,0 +1,148 @@
+"""A closed loop analysed as it runs, and where the open loop's free hub comes to rest.
+
+:func:`analyse_loop` gives the stability of a controller's loop in continuous time and sampled
+at the scenario's rate, and the closed-loop damping ratio of each flexible mode: a measure of
+vibration suppression that, unlike the PSD reduction of Fig. 9, depends neither on the
+record length nor on how far the closed-loop peaks move from the open-loop bins.
+:func:`free_hub_rest` is the closed form of where the free hub goes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from flexarm import _core
+from flexarm.config import Scenario
+from flexarm.exceptions import InvalidParameterError
+from flexarm.simulation import make_controller
+from flexarm.stability import delay_stability
+
+__all__ = ["LoopSummary", "analyse_loop", "free_hub_rest"]
+
+
+@dataclass(frozen=True)
+class LoopSummary:
+    """One closed loop analysed as it runs: sampled at the scenario's rate.
+
+    Attributes
+    ----------
+    continuous_stable : bool
+        The continuous loop has every root in Re s < 0 (DFS: the delay analysis at its tau,
+        which leaves aside the root at s = 0 that DFS keeps for every tau); the open loop's
+        rigid root s = 0 makes it False.
+    sampled_radius : float
+        Spectral radius of the sampled loop (DFS: the lifted loop, its persistent root z = 1
+        left out; the open loop: 1).
+    damping_ratios : tuple of float
+        The closed-loop damping ratio -Re s / |s| of the pole nearest each open-loop flexible
+        mode, s = rate ln z from the sampled loop's eigenvalues (negative: growing).
+    """
+
+    continuous_stable: bool
+    sampled_radius: float
+    damping_ratios: tuple[float, ...]
+
+    @property
+    def stable(self) -> bool:
+        return self.continuous_stable and self.sampled_radius < 1.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "continuous_stable": self.continuous_stable,
+            "sampled_spectral_radius": self.sampled_radius,
+            "stable": self.stable,
+            "damping_ratios": list(self.damping_ratios),
+        }
+
+
+def _flexible_damping(z: np.ndarray, open_poles: np.ndarray, rate_hz: float) -> tuple[float, ...]:
+    """Damping ratios of the sampled-loop poles nearest the open-loop flexible poles."""
+    z = z[np.abs(z) > 1e-12]  # the delay line's roots at z = 0 have no continuous image
+    s = np.log(z.astype(complex)) * rate_hz
+    s = s[s.imag >= 0]
+    cost = np.abs(s[:, None] - open_poles[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    ratios = np.empty(open_poles.size)
+    ratios[cols] = -s[rows].real / np.abs(s[rows])
+    return tuple(float(v) for v in ratios)
+
+
+def analyse_loop(scenario: Scenario, name: str, controller: Any = None) -> LoopSummary:
+    """The loop of the controller ``name`` on the scenario's model, as it runs: sampled at the
+    scenario's rate (exact zero-order hold; DFS: the lifted delay loop), and in continuous time.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    name : str
+        A registered controller with a linear loop: 'open', 'pd', 'dfs', 'lqr', 'lqr-paper'.
+    controller : optional
+        The C++ controller built from the scenario, if at hand.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a controller whose loop is not one matrix (saturation, sums).
+    """
+    if controller is None:
+        controller = make_controller(scenario, name)
+    model = scenario.model
+    rate = scenario.rate_hz
+    A, B = np.asarray(model.A), np.asarray(model.B)
+    poles = np.linalg.eigvals(A)
+    open_poles = poles[poles.imag > 1e-9]
+    open_poles = open_poles[np.argsort(open_poles.imag)][: scenario.n_modes]
+    if isinstance(controller, _core.DelayedFeedbackController):
+        dfs = scenario.tables.controllers["dfs"]
+        analysis = delay_stability(model, k=dfs.k, tau=dfs.tau_s, rate_hz=rate)
+        assert analysis.sampled is not None
+        z = np.asarray(analysis.sampled.eigenvalues)
+        return LoopSummary(
+            bool(analysis.stable),
+            float(analysis.sampled.spectral_radius),
+            _flexible_damping(z, open_poles, rate),
+        )
+    K = np.zeros(model.n_states)
+    if isinstance(controller, _core.StateFeedbackController):
+        K = np.asarray(controller.gain, dtype=float).ravel()
+    elif isinstance(controller, _core.PdController):
+        K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
+    elif name != "open":
+        raise InvalidParameterError(
+            f"controller {name}: its loop is not one linear map (PD, DFS or state feedback)"
+        )
+    zoh = _core.zoh_discretize(A, B[:, 0], 1.0 / rate)
+    z = np.linalg.eigvals(zoh.Phi - np.outer(zoh.Gamma, K))
+    s = np.linalg.eigvals(A - B @ K[None, :])
+    # strictly inside: the open loop's rigid root s = 0 (z = 1) is marginal, not stable
+    scale = max(1.0, float(np.abs(s).max()))
+    return LoopSummary(
+        bool(np.all(s.real < -1e-12 * scale)),
+        float(np.abs(z).max()),
+        _flexible_damping(z, open_poles, rate),
+    )
+
+
+def free_hub_rest(scenario: Scenario) -> tuple[float, float | None, float | None]:
+    """(H0, drift rate, theta_inf) of the open loop's free hub from x0, kg m^2/s, rad/s and
+    rad (docs/modelling-choices.md, "Where the free hub comes to rest"): the
+    first row of M x'' + D x' + K x = e1 u has no stiffness, and D = alpha M + beta K, so
+    p = M[0] q' obeys p' = -alpha p. With alpha = 0 p stays H0 and theta drifts at H0 / M_00
+    once the vibration has died; with alpha > 0, M[0] q tends to M[0] q0 + H0 / alpha."""
+    model = scenario.model
+    mass = np.asarray(model.mass)
+    n1 = scenario.n_modes + 1
+    x0 = scenario.initial_state
+    q0, v0 = x0[:n1], x0[n1:]
+    h0 = float(mass[0] @ v0)
+    alpha = float(model.rayleigh_alpha)
+    at_rest = float(mass[0] @ q0) / mass[0, 0]
+    if alpha == 0.0:
+        if abs(h0) > 1e-12 * float(np.abs(mass[0]) @ np.abs(v0)):
+            return h0, h0 / mass[0, 0], None
+        return h0, None, at_rest
+    return h0, None, at_rest + h0 / (alpha * mass[0, 0])
