@@ -1,19 +1,19 @@
 """A closed loop analysed as it runs, and where the open loop's free hub comes to rest.
 
 :func:`analyse_loop` gives the stability of a controller's loop in continuous time and sampled
-at the scenario's rate, and the closed-loop damping ratio of each flexible mode: a measure of
-vibration suppression that, unlike the PSD reduction of Fig. 9, depends neither on the
+at the scenario's rate, and the frequency and damping ratio of each closed-loop mode: a measure
+of vibration suppression that, unlike the PSD reduction of Fig. 9, depends neither on the
 record length nor on how far the closed-loop peaks move from the open-loop bins.
 :func:`free_hub_rest` is the closed form of where the free hub goes.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from flexarm import _core
 from flexarm.config import Scenario
@@ -37,38 +37,41 @@ class LoopSummary:
     sampled_radius : float
         Spectral radius of the sampled loop (DFS: the lifted loop, its persistent root z = 1
         left out; the open loop: 1).
-    damping_ratios : tuple of float
-        The closed-loop damping ratio -Re s / |s| of the pole nearest each open-loop flexible
-        mode, s = rate ln z from the sampled loop's eigenvalues (negative: growing).
+    modes : tuple of (float, float)
+        Every oscillatory closed-loop mode as (frequency, Hz; damping ratio -Re s / |s|), by
+        frequency, with s = rate ln z from the sampled loop's eigenvalues (Im z > 0; the delay
+        line's roots at z = 0 have no continuous image). A negative ratio grows.
     """
 
     continuous_stable: bool
     sampled_radius: float
-    damping_ratios: tuple[float, ...]
+    modes: tuple[tuple[float, float], ...]
 
     @property
     def stable(self) -> bool:
         return self.continuous_stable and self.sampled_radius < 1.0
+
+    @property
+    def least_damping(self) -> float:
+        """The smallest damping ratio of the oscillatory modes (the one that rings longest)."""
+        return min((zeta for _, zeta in self.modes), default=math.nan)
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "continuous_stable": self.continuous_stable,
             "sampled_spectral_radius": self.sampled_radius,
             "stable": self.stable,
-            "damping_ratios": list(self.damping_ratios),
+            "modes": [{"frequency_hz": f, "damping_ratio": z} for f, z in self.modes],
+            "least_damping_ratio": self.least_damping,
         }
 
 
-def _flexible_damping(z: np.ndarray, open_poles: np.ndarray, rate_hz: float) -> tuple[float, ...]:
-    """Damping ratios of the sampled-loop poles nearest the open-loop flexible poles."""
-    z = z[np.abs(z) > 1e-12]  # the delay line's roots at z = 0 have no continuous image
+def _modes(z: np.ndarray, rate_hz: float) -> tuple[tuple[float, float], ...]:
+    """(frequency, damping ratio) of the sampled-loop eigenvalues with Im z > 0."""
+    z = z[(np.abs(z) > 1e-12) & (z.imag > 1e-12)]
     s = np.log(z.astype(complex)) * rate_hz
-    s = s[s.imag >= 0]
-    cost = np.abs(s[:, None] - open_poles[None, :])
-    rows, cols = linear_sum_assignment(cost)
-    ratios = np.empty(open_poles.size)
-    ratios[cols] = -s[rows].real / np.abs(s[rows])
-    return tuple(float(v) for v in ratios)
+    order = np.argsort(np.abs(s))
+    return tuple((float(abs(v) / (2 * math.pi)), float(-v.real / abs(v))) for v in s[order])
 
 
 def analyse_loop(scenario: Scenario, name: str, controller: Any = None) -> LoopSummary:
@@ -93,9 +96,6 @@ def analyse_loop(scenario: Scenario, name: str, controller: Any = None) -> LoopS
     model = scenario.model
     rate = scenario.rate_hz
     A, B = np.asarray(model.A), np.asarray(model.B)
-    poles = np.linalg.eigvals(A)
-    open_poles = poles[poles.imag > 1e-9]
-    open_poles = open_poles[np.argsort(open_poles.imag)][: scenario.n_modes]
     if isinstance(controller, _core.DelayedFeedbackController):
         dfs = scenario.tables.controllers["dfs"]
         analysis = delay_stability(model, k=dfs.k, tau=dfs.tau_s, rate_hz=rate)
@@ -104,7 +104,7 @@ def analyse_loop(scenario: Scenario, name: str, controller: Any = None) -> LoopS
         return LoopSummary(
             bool(analysis.stable),
             float(analysis.sampled.spectral_radius),
-            _flexible_damping(z, open_poles, rate),
+            _modes(z, rate),
         )
     K = np.zeros(model.n_states)
     if isinstance(controller, _core.StateFeedbackController):
@@ -123,7 +123,7 @@ def analyse_loop(scenario: Scenario, name: str, controller: Any = None) -> LoopS
     return LoopSummary(
         bool(np.all(s.real < -1e-12 * scale)),
         float(np.abs(z).max()),
-        _flexible_damping(z, open_poles, rate),
+        _modes(z, rate),
     )
 
 
