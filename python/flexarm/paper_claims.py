@@ -67,6 +67,8 @@ class Claim:
     how: str
     judge: Callable[[ReadingResult], Verdict]
     counted: bool = True
+    #: The unit of the verdict's ``number`` (with its leading space).
+    unit: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -93,6 +95,8 @@ def _s(value: float | None) -> str:
 
 def _frequency(i: int, paper: float) -> Callable[[ReadingResult], Verdict]:
     def judge(r: ReadingResult) -> Verdict:
+        if i >= len(r.frequencies_hz):
+            return Verdict(None, f"the model has {len(r.frequencies_hz)} mode(s)")
         f = r.frequencies_hz[i]
         return Verdict(_close(f, paper), f"{f:.2f} Hz", f)
 
@@ -281,46 +285,50 @@ def _dfs_reduces(r: ReadingResult) -> Verdict:
 _TIP = "the tip deflection w(L, t)"
 CLAIMS: tuple[Claim, ...] = (
     Claim("f1", "f1", "natural frequency of mode 1 (Sec. 5, Fig. 5)", "16 Hz",
-          "undamped AMM frequency", _frequency(0, 16.0)),
+          "undamped AMM frequency", _frequency(0, 16.0), unit=" Hz"),
     Claim("f2", "f2", "natural frequency of mode 2 (Sec. 5, Fig. 5)", "55 Hz",
-          "undamped AMM frequency", _frequency(1, 55.0)),
+          "undamped AMM frequency", _frequency(1, 55.0), unit=" Hz"),
     Claim("ol_ss", "olθss", "open-loop steady-state hub angle (Sec. 5)", "0.014 rad",
           "where the free hub comes to rest, in closed form from x0 and the angular momentum "
-          "it carries (docs/modelling-choices.md); none if it drifts", _open_steady),
+          "it carries (docs/modelling-choices.md); none if it drifts", _open_steady,
+          unit=" rad (where it comes to rest)"),
     Claim("ol_ts", "olθts", "open-loop settling time of the hub angle (Sec. 5)", "1 s",
-          "2 % band around the run's final value; never if the hub drifts", _open_settling),
+          "2 % band around the run's final value; never if the hub drifts", _open_settling,
+          unit=" s"),
     Claim("ol_vel", "olθ'", "open-loop hub velocity range (Sec. 5)", "-4 to 6 rad/s",
-          "min and max of θ' in the open-loop run, each against the paper's", _open_velocity),
+          "min and max of θ' in the open-loop run, each against the paper's", _open_velocity,
+          unit=" rad/s (the range max - min)"),
     Claim("ol_w", "olw", "open-loop modal displacement range (Sec. 5)", "±0.03 m",
-          f"peak |w(L, t)|, {_TIP}", _open_deflection),
+          f"peak |w(L, t)|, {_TIP}", _open_deflection, unit=" m (peak |w(L)|)"),
     Claim("dfs_ok", "dfs", "DFS with k = 55, τ = 5 ms gives a stable loop (Sec. 4.1)", "yes",
           "the continuous delay loop stable, the loop sampled at the rate stable and the run's "
-          "tip deflection settled", _dfs_stable),
+          "tip deflection settled", _dfs_stable, unit=" (sampled spectral radius)"),
     Claim("lqrp_ok", "lqrK", "the printed LQR gain gives a stable loop (Sec. 4.2, Fig. 7)",
           "yes", "eig(A - B K) in the left half plane and the sampled loop's spectral radius "
-          "< 1", _paper_gain_stable),
+          "< 1", _paper_gain_stable, unit=" (sampled spectral radius)"),
     Claim("K", "K", "the printed K is the LQR gain of the model for Q = 10 blkdiag(I, 0), "
           "R = 1 (Sec. 4.2)", "3.1623 ... 5.1509",
           "each entry of the gain designed on the model within 10 % of the printed one (read "
-          "in this reading's order and signs)", _gain_entries),
+          "in this reading's order and signs)", _gain_entries, unit=" entries within 10 %"),
     Claim("dfs_0", "dfs0", "DFS: steady state at zero hub angle (Sec. 5)", "0 rad",
-          "|θ_inf| within 2 % of the open-loop peak |θ| and θ settled", _at_zero("dfs")),
+          "|θ_inf| within 2 % of the open-loop peak |θ| and θ settled", _at_zero("dfs"),
+          unit=" rad"),
     Claim("lqr_0", "lqr0", "LQR: steady state at zero hub angle (Sec. 5)", "0 rad",
-          "as for DFS, with the printed gain", _at_zero("lqr-paper")),
+          "as for DFS, with the printed gain", _at_zero("lqr-paper"), unit=" rad"),
     Claim("pd_0", "pd0", "PD: steady state at zero hub angle (Sec. 5)", "0 rad",
-          "as for DFS", _at_zero("pd")),
+          "as for DFS", _at_zero("pd"), unit=" rad"),
     Claim("dfs_ts", "dfsts", "DFS: θ, θ' and the vibration settle within 0.25 s (Sec. 5)",
-          "≤ 0.25 s", "the largest of the three settling times", _settles_fast("dfs")),
+          "≤ 0.25 s", "the largest of the three settling times", _settles_fast("dfs"), unit=" s"),
     Claim("lqr_ts", "lqrts", "LQR: θ, θ' and the vibration settle within 0.25 s (Sec. 5)",
-          "≤ 0.25 s", "as for DFS, with the printed gain", _settles_fast("lqr-paper")),
+          "≤ 0.25 s", "as for DFS, with the printed gain", _settles_fast("lqr-paper"), unit=" s"),
     Claim("pd_ts", "pdts", "PD: θ, θ' and the vibration settle within 0.25 s (Sec. 5)",
-          "≤ 0.25 s", "as for DFS", _settles_fast("pd")),
+          "≤ 0.25 s", "as for DFS", _settles_fast("pd"), unit=" s"),
     Claim("dfs_4x", "dfs4x", "DFS: fourfold faster settling than open loop (Sec. 5)", "4x",
-          f"ratio of the settling times of {_TIP}", _fourfold("dfs")),
+          f"ratio of the settling times of {_TIP}", _fourfold("dfs"), unit="x"),
     Claim("lqr_4x", "lqr4x", "LQR: fourfold faster settling than open loop (Sec. 5)", "4x",
-          "as for DFS, with the printed gain", _fourfold("lqr-paper")),
+          "as for DFS, with the printed gain", _fourfold("lqr-paper"), unit="x"),
     Claim("pd_4x", "pd4x", "PD: fourfold faster settling than open loop (Sec. 5)", "4x",
-          "as for DFS", _fourfold("pd")),
+          "as for DFS", _fourfold("pd"), unit="x"),
     Claim("rank", "rank", "ranking by vibration reduction (Fig. 9)", "DFS > PD > LQR",
           "mean over the open-loop modal peaks of the tip-deflection PSD reduction, printed "
           "gain; an unstable loop ranks last and the ranking is then not reproduced",
@@ -338,7 +346,7 @@ CLAIMS: tuple[Claim, ...] = (
           "RMS of w(L, t) over the run: PD's below DFS's and the printed LQR's", _pd_smallest),
     Claim("dfs_psd", "dfsPSD", "DFS reduces the PSD at both natural frequencies (Sec. 5)",
           "both reduced", f"more than {REDUCTION_DB:g} dB at each open-loop peak",
-          _dfs_reduces),
+          _dfs_reduces, unit=" dB (the smaller)"),
 )  # fmt: skip
 
 

@@ -276,8 +276,8 @@ class Study:
     base: ReadingResult
 
     @property
-    def best(self) -> ReadingResult:
-        return self.results[0]
+    def best(self) -> ReadingResult | None:
+        return self.results[0] if self.results else None
 
     def to_dict(self) -> dict[str, Any]:
         from flexarm.paper_claims import CLAIMS
@@ -393,7 +393,8 @@ def run_study(base: Scenario | None = None, readings: Sequence[Reading] | None =
     ----------
     base : Scenario, optional
     readings : sequence of Reading, optional
-        Default: :func:`all_readings`.
+        Default: :func:`all_readings`; empty: judge the scenario as given only (any number of
+        modes).
 
     Returns
     -------
@@ -402,17 +403,18 @@ def run_study(base: Scenario | None = None, readings: Sequence[Reading] | None =
     Raises
     ------
     InvalidParameterError
-        For a scenario with fewer than 2 modes (two of the readings need a second mode).
+        For readings of a scenario with fewer than 2 modes (the signs and the modal-ratio
+        damping name a second mode).
     """
     from flexarm.paper_claims import judge
 
     base = load_scenario() if base is None else base
-    if base.n_modes < 2:
+    readings = all_readings() if readings is None else list(readings)
+    if base.n_modes < 2 and readings:
         raise InvalidParameterError(
             f"the readings study needs model.n_modes >= 2 (the paper's x0 and gain name two "
             f"modes), got {base.n_modes}"
         )
-    readings = all_readings() if readings is None else list(readings)
     cases = _cases(base, readings)
     rows, result, valid = _simulate(cases)
     summaries, spectrum = _summaries(base, result, valid)

@@ -8,6 +8,7 @@ import re
 import pytest
 
 from flexarm.__main__ import main
+from flexarm.paper_claims import CLAIMS
 from flexarm.report.paper import NOT_ASSESSED, RELATIVE_TOLERANCE
 
 
@@ -50,38 +51,32 @@ def test_metrics_json_carries_the_scenario_and_each_controller(report_dir):
 
 
 def test_paper_table_verdicts_follow_from_the_numbers(report_dir):
+    # the table is judged on the readings study's batch; the report's own runs (metrics.json
+    # "controllers", trajectory_metrics of single runs) are a second computation of the same
     data = json.loads((report_dir / "metrics.json").read_text())
-    rows = {r["claim"]: r for r in data["paper_comparison"]}
+    rows = {r["key"]: r for r in data["paper_comparison"]}
     m = data["controllers"]
     close = lambda model, paper: abs(model - paper) <= RELATIVE_TOLERANCE * abs(paper)  # noqa: E731
     verdict = lambda ok: "agree" if ok else "disagree"  # noqa: E731
     freqs = data["scenario"]["effective"]["natural_frequencies_hz"]
     for i, paper in enumerate((16.0, 55.0)):
-        row = rows[f"natural frequency of mode {i + 1} (Sec. 5, Fig. 5)"]
-        assert row["verdict"] == verdict(close(freqs[i], paper))
+        assert rows[f"f{i + 1}"]["verdict"] == verdict(close(freqs[i], paper))
     vel = m["open"]["hub_velocity"]
-    assert rows["open-loop hub velocity range"]["verdict"] == verdict(
-        close(vel["min"], -4.0) and close(vel["max"], 6.0)
-    )
-    hub = m["open"]["hub_angle"]
-    assert rows["open-loop steady-state hub angle"]["verdict"] == verdict(
-        close(hub["steady_state"], 0.014)
-    )
-    for name, label in (("dfs", "DFS"), ("pd", "PD"), ("lqr-paper", "LQR (paper's gain)")):
-        ts = m[name]["tip_deflection"]["settling_time_s"]
-        row = rows[f"{label}: vibration settles within 0.25 s"]
-        assert row["verdict"] == verdict(ts is not None and ts <= 0.25 * (1 + RELATIVE_TOLERANCE))
-        assert f"{label}: steady state at zero hub angle" in rows
-        assert f"{label}: fourfold faster settling than open loop" in rows
+    assert rows["ol_vel"]["verdict"] == verdict(close(vel["min"], -4.0) and close(vel["max"], 6.0))
+    tip = m["open"]["tip_deflection"]
+    peak = max(abs(tip["min"]), abs(tip["max"]))
+    assert rows["ol_w"]["verdict"] == verdict(close(peak, 0.03))
+    for name in ("dfs", "pd"):
+        times = [
+            m[name][k]["settling_time_s"] for k in ("hub_angle", "hub_velocity", "tip_deflection")
+        ]
+        fast = None not in times and max(times) <= 0.25 * (1 + RELATIVE_TOLERANCE)
+        assert rows[f"{name}_ts"]["verdict"] == verdict(fast)
+        if tip["settling_time_s"] is None:  # an open loop that never settles in the run
+            assert rows[f"{name}_4x"]["verdict"] == NOT_ASSESSED
     # every claim of the paper is in the table, whatever this run shows
-    for claim in (
-        "open-loop settling time of the hub angle",
-        "open-loop modal displacement range",
-        "ranking by vibration reduction (Fig. 9)",
-        "LQR reduces the PSD at the first mode only",
-    ):
-        assert claim in rows
-    assert any(c.startswith("DFS with k = 55") for c in rows)
+    assert set(rows) == {c.key for c in CLAIMS}
     assert all(r["verdict"] in ("agree", "disagree", NOT_ASSESSED) for r in rows.values())
     md = (report_dir / "report.md").read_text()
-    assert "| claim | paper | this model | verdict | interpretation |" in md
+    assert "| claim | paper | this model | verdict | interpretation | other readings |" in md
+    assert "## Which reading of the paper?" in md

@@ -10,21 +10,36 @@ from scipy import signal
 
 from flexarm import _core
 from flexarm.config import load_scenario
+from flexarm.report import context
 from flexarm.report.context import PAPER_CONTROLLERS, build_context
 from flexarm.report.sections import SECTION_BUILDERS
 
 
 def test_every_section_shares_the_context_computations(monkeypatch):
     calls: Counter[str] = Counter()
+    inside_study = [False]  # the readings study is one computation of its own, counted once
 
     def counting(owner, name):
         original = getattr(owner, name)
 
         def wrapper(*args, **kwargs):
-            calls[name] += 1
+            if not inside_study[0]:
+                calls[name] += 1
             return original(*args, **kwargs)
 
         monkeypatch.setattr(owner, name, wrapper)
+
+    study = context.run_study
+
+    def counted_study(*args, **kwargs):
+        calls["run_study"] += 1
+        inside_study[0] = True
+        try:
+            return study(*args, **kwargs)
+        finally:
+            inside_study[0] = False
+
+    monkeypatch.setattr(context, "run_study", counted_study)
 
     counting(_core, "solve_care")
     counting(_core, "analyze_delay_stability")
@@ -38,6 +53,7 @@ def test_every_section_shares_the_context_computations(monkeypatch):
     assert calls["welch"] == len(PAPER_CONTROLLERS)  # one PSD per run
     assert calls["analyze_delay_stability"] == 1
     assert calls["solve_care"] == 1
+    assert calls["run_study"] == 1
     # and the cached results are the ones the sections read
     assert ctx.dfs_stability is ctx.dfs_stability
     assert ctx.lqr.result is ctx.lqr.result
@@ -53,9 +69,10 @@ def test_the_divergent_run_is_the_papers_printed_gain():
 @pytest.mark.parametrize("name", ["lqr", "lqr-paper"])
 def test_both_lqr_gains_are_in_the_figure_set_and_the_ranking(name):
     ctx = build_context(load_scenario(overrides={"simulation.duration_s": 0.5}))
-    sections = {b.__name__: b(ctx) for b in SECTION_BUILDERS[:4]}
+    wanted = ("paper_section", "responses_section", "reduction_section")
+    sections = {b.__name__: b(ctx) for b in SECTION_BUILDERS if b.__name__ in wanted}
     names = [b.filename for b in sections["responses_section"].blocks if hasattr(b, "filename")]
     assert {"lqr": "fig7b_lqr.png", "lqr-paper": "fig7_lqr-paper.png"}[name] in names
     assert name in sections["reduction_section"].metrics["reduction_db"]
-    claims = [r["claim"] for r in sections["paper_section"].metrics["paper_comparison"]]
-    assert "ranking by vibration reduction (Fig. 9), LQR designed on this model" in claims
+    claims = [r["key"] for r in sections["paper_section"].metrics["paper_comparison"]]
+    assert "rank_d" in claims  # the ranking with the designed gain

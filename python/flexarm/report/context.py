@@ -14,6 +14,7 @@ from flexarm.analysis import Spectrum, psd, psd_peaks, trajectory_metrics
 from flexarm.config import Scenario
 from flexarm.controllers import lqr as lqr_controller
 from flexarm.lqr import LqrComparison
+from flexarm.readings import Study, run_study
 from flexarm.simulation import Trajectory, run_many
 from flexarm.stability import DelayStability, delay_stability
 
@@ -81,6 +82,13 @@ class ReportContext:
     def lqr(self) -> LqrComparison:
         """The LQR gain designed on the model beside the paper's printed one."""
         return lqr_controller.compare_with_paper(self.scenario)
+
+    @cached_property
+    def readings(self) -> Study:
+        """The readings study of the scenario (with fewer than 2 modes only the scenario as
+        given): the paper table and the readings section share it."""
+        self.progress("  readings study (every reading of the paper's open choices)")
+        return run_study(self.scenario, None if self.scenario.n_modes >= 2 else [])
 
     @cached_property
     def divergent(self) -> frozenset[str]:

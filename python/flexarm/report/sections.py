@@ -3,14 +3,20 @@ Section; add a new one to :data:`SECTION_BUILDERS`."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
+import numpy as np
+
+from flexarm.closed_loop import analyse_loop
+from flexarm.exceptions import InvalidParameterError
 from flexarm.report.context import PAPER_FIGURES, ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
 from flexarm.report.fidelity import convergence_section, verification_section
 from flexarm.report.figures import label, reduction_bar_figure, response_figure
 from flexarm.report.lqr import lqr_section
 from flexarm.report.paper import paper_section
+from flexarm.report.readings import readings_section
 from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS
 
@@ -124,24 +130,66 @@ def responses_section(ctx: ReportContext) -> Section:
     return Section("responses", "Time responses and spectra (paper Figures 5-8)", blocks)
 
 
+def _loop_rows(ctx: ReportContext) -> tuple[list[list[str]], dict[str, dict]]:
+    """RMS tip deflection and the closed-loop modes of each run (a linear loop's)."""
+    rows, data = [], {}
+    studied = ctx.readings.base.loops  # the loops of the scenario as given, analysed once
+    for name in ctx.closed_loop:
+        w = np.asarray(ctx.trajectories[name].tip_deflection)
+        rms = float(np.sqrt(np.mean(w**2))) if np.all(np.isfinite(w)) else math.inf
+        try:
+            loop = studied[name] if name in studied else analyse_loop(ctx.scenario, name)
+        except InvalidParameterError:  # a nonlinear law (saturation): no modes to list
+            loop = None
+        modes = "" if loop is None else ", ".join(f"{f:.1f} Hz: {z:.3f}" for f, z in loop.modes)
+        least = "" if loop is None else f"{loop.least_damping:.3f}"
+        divergent = " (unstable)" if name in ctx.divergent else ""
+        rows.append([label(name), f"{rms:.3g}{divergent}", least, modes])
+        data[name] = {"rms_tip_deflection_m": rms, "loop": None if loop is None else loop.to_dict()}
+    return rows, data
+
+
 def reduction_section(ctx: ReportContext) -> Section:
     peaks = ctx.open_loop_peaks_hz
     reductions = {
         name: [r["reduction_db"] for r in ctx.metrics[name]["reduction_db"]]
         for name in ctx.closed_loop
     }
-    rows = [[label(name), *[f"{v:+.1f} dB" for v in values]] for name, values in reductions.items()]
+    rows = [
+        [label(name), *["unstable" if name in ctx.divergent else f"{v:+.1f} dB" for v in values]]
+        for name, values in reductions.items()
+    ]
+    loop_rows, loop_data = _loop_rows(ctx)
     return Section(
         "reduction",
         "Vibration reduction (paper Figure 9)",
         [
             Paragraph(
                 "Reduction of the tip-deflection PSD at each open-loop modal peak, "
-                "10 log10(P_open / P_closed) in the same frequency bin. Positive is less "
-                "vibration than open loop."
+                "10 log10(P_open / P_closed) in the same frequency bin, the paper's measure. "
+                "Positive is less vibration than open loop. **What it measures:** it is read "
+                "at the open-loop bins, so a closed-loop mode that has moved away from its "
+                "open-loop frequency (feedback at the hub changes the arm's boundary "
+                "condition) counts as reduction whether or not it is damped: it mixes "
+                "detuning with damping. It also depends on the record: while the open loop "
+                "still rings at the end of the run its PSD keeps growing with the record "
+                "length and the closed loop's does not (with the default damping the open "
+                "loop has decayed within 2 s: the DFS reduction at mode 1 is 58.6 dB in a 2 s "
+                "run and 59.0 dB in 4 s or 8 s). An unstable loop has no reduction: it is "
+                "shown as unstable."
             ),
             Table(
                 ["controller", *[f"mode {i + 1} ({f:.0f} Hz)" for i, f in enumerate(peaks)]], rows
+            ),
+            Paragraph(
+                "Two measures that depend on neither: the RMS tip deflection over the run (same "
+                "x0 for every loop), and the damping ratio of every oscillatory closed-loop "
+                "mode, from the loop sampled at the control rate (s = rate ln z; DFS: the "
+                "lifted delay loop). The least-damped mode is the one that rings longest."
+            ),
+            Table(
+                ["controller", "RMS w(L) (m)", "least ζ", "closed-loop modes (f: ζ)"],
+                loop_rows,
             ),
             FigureBlock(
                 "fig9_reduction.png",
@@ -156,7 +204,11 @@ def reduction_section(ctx: ReportContext) -> Section:
                 ),
             ),
         ],
-        {"open_loop_peaks_hz": peaks.tolist(), "reduction_db": reductions},
+        {
+            "open_loop_peaks_hz": peaks.tolist(),
+            "reduction_db": reductions,
+            "loops": loop_data,
+        },
     )
 
 
@@ -217,6 +269,7 @@ def metrics_section(ctx: ReportContext) -> Section:
 SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     scenario_section,
     paper_section,
+    readings_section,
     responses_section,
     reduction_section,
     metrics_section,
