@@ -116,10 +116,10 @@ def _open_steady(r: ReadingResult) -> Verdict:
 
 def _open_settling(r: ReadingResult) -> Verdict:
     ts = r.runs["open"].settling_s["theta"]
+    if r.drift_rate is not None:  # whatever the run's band says over its few seconds
+        return Verdict(False, "never: the free hub drifts", None)
     if "ol_ts" in r.inputs:
         return Verdict(None, f"{_s(ts)}; an input of this reading (its damping is derived from it)")
-    if r.drift_rate is not None:
-        return Verdict(False, "never: the free hub drifts", None)
     if ts is None:
         return Verdict(False, f"not settled in the {r.duration_s:g} s run")
     return Verdict(_close(ts, 1.0), _s(ts), ts)
