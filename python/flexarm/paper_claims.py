@@ -162,7 +162,9 @@ def _gain_entries(r: ReadingResult) -> Verdict:
     near = np.abs(designed - paper) <= RELATIVE_TOLERANCE * np.abs(paper)
     text = ", ".join(f"{v:.3g}" for v in designed)
     return Verdict(
-        bool(near.all()), f"{int(near.sum())} of {near.size} within 10 %: [{text}]", near.sum()
+        bool(near.all()),
+        f"{int(near.sum())} of {near.size} within 10 %: [{text}]",
+        float(near.sum()),
     )
 
 

@@ -11,6 +11,7 @@ rate, as it runs) and judges every quantitative claim of the paper on each readi
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -345,8 +346,9 @@ def _simulate(cases: list[tuple[Reading | None, Scenario]]) -> tuple[dict, dict,
 def _summaries(
     base: Scenario, result: dict, valid: np.ndarray
 ) -> tuple[list[RunSummary | None], Spectrum]:
-    """The metrics of every run of the batch (None for a diverged one, filled in later), and
-    the tip-deflection PSD of each (rows of NaN where diverged)."""
+    """The metrics of every run of the batch (None for a diverged one; the PSD reductions,
+    which need the run's open loop, are added by the caller), and the tip-deflection PSD of
+    each (rows of NaN where diverged)."""
     a = base.tables.analysis
     t = np.asarray(result["time"])
     out = np.asarray(result["outputs"])
@@ -435,14 +437,7 @@ def run_study(base: Scenario | None = None, readings: Sequence[Reading] | None =
                 runs[name] = RunSummary(float(t[max(int(valid[row]) - 1, 0)]))
             else:
                 reduction = () if name == "open" else _reduction(spectrum, open_row, row, peaks)
-                runs[name] = RunSummary(
-                    None,
-                    summary.settling_s,
-                    summary.theta_inf,
-                    summary.ranges,
-                    summary.rms_w,
-                    reduction,
-                )
+                runs[name] = dataclasses.replace(summary, reduction_db=reduction)
             loop_key = _loop_key(scenario, name)
             if loop_key not in loops:
                 loops[loop_key] = analyse_loop(scenario, name, make_controller(scenario, name))
