@@ -351,6 +351,11 @@ def _summaries(
     each (rows of NaN where diverged)."""
     a = base.tables.analysis
     t = np.asarray(result["time"])
+    if t.size < 8:
+        raise InvalidParameterError(
+            f"simulation.duration_s = {base.duration_s:g} s gives {t.size} samples at "
+            f"{base.rate_hz:g} Hz; the readings study needs at least 8 for its spectra"
+        )
     out = np.asarray(result["outputs"])
     ok = valid >= t.size
     signals = {"theta": out[ok, :, 0], "theta_dot": out[ok, :, 1], "w": out[ok, :, 2]}

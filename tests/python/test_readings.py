@@ -208,9 +208,12 @@ def test_default_reading_verdicts(study) -> None:
         assert v["rank"].value.endswith("LQR (unstable)")
 
 
-def test_readings_needs_two_modes() -> None:
+def test_readings_needs_two_modes_and_a_spectrum() -> None:
     with pytest.raises(InvalidParameterError, match="n_modes >= 2"):
         run_study(load_scenario(overrides={"model.n_modes": 1}))
+    short = load_scenario(overrides={"simulation.duration_s": 0.005})
+    with pytest.raises(InvalidParameterError, match=r"duration_s = 0\.005 s gives 6 samples"):
+        run_study(short, all_readings()[:1])
 
 
 def test_cli(study, capsys) -> None:
