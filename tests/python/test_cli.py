@@ -47,7 +47,10 @@ def test_console_script_equals_python_m(tmp_path):
 
 
 def test_modes_json(capsys):
-    code, out, _ = run_cli(capsys, "modes", "--modes", "3", "--json")
+    # named reading: 1 % stiffness-proportional damping (the default is docs/modelling-choices.md's)
+    code, out, _ = run_cli(
+        capsys, "modes", "--modes", "3", "--json", "--set", "model.damping.zeta1=0.01"
+    )
     assert code == 0
     data = json.loads(out)
     assert len(data["frequencies_hz"]) == 3
@@ -85,8 +88,18 @@ def test_simulate_json_metrics(capsys):
 
 def test_simulate_csv(capsys, tmp_path):
     path = tmp_path / "run.csv"
+    # unit-tip modes: the tip deflection is the sum of the q_i
     code, out, _ = run_cli(
-        capsys, "simulate", "--controller", "pd", "--duration", "0.2", "--csv", str(path)
+        capsys,
+        "simulate",
+        "--controller",
+        "pd",
+        "--duration",
+        "0.2",
+        "--csv",
+        str(path),
+        "--set",
+        "model.normalization=unit_tip",
     )
     assert code == 0 and "settling" in out
     with path.open() as f:

@@ -43,8 +43,19 @@ def test_verify_json_cvode_columns(capsys):
 
 
 def test_verify_text_reports_a_refused_rk4_run(capsys):
+    # named reading, zeta1 = 1 %: with stiffness-proportional damping the fast modes' damping
+    # scales with zeta1, and with it RK4's stability limit and the remedy it suggests
     code, out, _ = run_cli(
-        capsys, "verify", "--modes", "10", "--duration", "0.05", "--controller", "open"
+        capsys,
+        "verify",
+        "--modes",
+        "10",
+        "--duration",
+        "0.05",
+        "--controller",
+        "open",
+        "--set",
+        "model.damping.zeta1=0.01",
     )
     assert code == 0
     assert "RK4-CVODE" in out and "RK4 refused" in out and "substeps >= 2" in out
@@ -75,7 +86,16 @@ def test_modes_exact_text(capsys):
 
 def test_simulate_refuses_rk4_beyond_its_stability_limit(capsys):
     code, out, err = run_cli(
-        capsys, "simulate", "--controller", "pd", "--modes", "10", "--duration", "0.1"
+        capsys,
+        "simulate",
+        "--controller",
+        "pd",
+        "--modes",
+        "10",
+        "--duration",
+        "0.1",
+        "--set",
+        "model.damping.zeta1=0.01",  # the reading of the test above
     )
     assert code == 2 and out == ""
     assert "substeps >= 2" in err and "Traceback" not in err

@@ -74,7 +74,7 @@ def test_divergence_factor_stops_a_single_run_and_keeps_the_batch_prefix():
 
 
 def test_general_plant_and_noise_and_bad_signals():
-    s = load_scenario()
+    s = load_scenario(overrides={"model.normalization": "unit_tip"})  # states of x0's 1e-3 scale
     model, x0 = s.model, s.initial_state
     dfs = _core.DelayedFeedbackController(55.0, 5)
     fast = _core.simulate(model, dfs, x0, duration_s=0.5)

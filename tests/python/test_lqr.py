@@ -287,11 +287,14 @@ def test_paper_weights_and_the_scenario_design():
         paper_weights(2, r=0.0)
 
 
+UNIT_TIP_1PCT = {"model.normalization": "unit_tip", "model.damping.zeta1": 0.01}
+
+
 def test_paper_gain_read_in_block_order_destabilises_this_model():
-    """docs/lqr.md, Sec. 7: the printed gain, read in the model's block order, leaves a complex
-    pair in the right half-plane; read in the order the paper prints its control law the
-    continuous loop is stable."""
-    scenario = load_scenario()
+    """docs/lqr.md, Sec. 7: with unit-tip modes and zeta1 = 1 %, the printed gain read in the
+    model's block order leaves a complex pair in the right half-plane; read in the order the
+    paper prints its control law the continuous loop is stable."""
+    scenario = load_scenario(overrides=UNIT_TIP_1PCT)
     model = scenario.model
     printed = scenario.section("controllers")["lqr_paper"]["gain"]
     block = np.linalg.eigvals(model.A - model.B @ to_block_order(printed, "block", 2)[None, :])
@@ -355,7 +358,8 @@ def test_lqr_controller_in_scenarios_uses_the_design():
 def test_lqr_command_json_and_text(capsys):
     from flexarm.__main__ import main
 
-    assert main(["lqr", "--json"]) == 0
+    reading = ["--set", "model.normalization=unit_tip", "--set", "model.damping.zeta1=0.01"]
+    assert main(["lqr", "--json", *reading]) == 0
     data = json.loads(capsys.readouterr().out)
     for key in ("K", "K_paper", "closed_loop_eigenvalues", "residual", "u11_condition"):
         assert key in data
@@ -369,7 +373,7 @@ def test_lqr_command_json_and_text(capsys):
     assert main(["lqr", "--q", "1,1,1,1,1,1", "--json"]) == 0
     assert np.diag(np.array(json.loads(capsys.readouterr().out)["Q_diagonal"])).sum() == 6
 
-    assert main(["lqr"]) == 0
+    assert main(["lqr", *reading]) == 0
     out = capsys.readouterr().out
     assert "designed K" in out and "UNSTABLE" in out and "sqrt(Q_theta,theta / R)" in out
 
@@ -383,11 +387,11 @@ def test_report_section_compares_the_two_gains():
     from flexarm.report.context import build_context
     from flexarm.report.lqr import lqr_section
 
-    scenario = load_scenario(overrides={"simulation.duration_s": 0.5})
+    scenario = load_scenario(overrides={"simulation.duration_s": 0.5, **UNIT_TIP_1PCT})
     section = lqr_section(build_context(scenario, ("open", "lqr-paper")))
     m = section.metrics["lqr"]
     assert m["K"][0] == pytest.approx(np.sqrt(10.0))
-    assert m["paper"]["stable"] is False  # block reading, the scenario's default
+    assert m["paper"]["stable"] is False  # block reading with unit-tip modes
     assert m["paper_other_order_gain"]["stable"] is True
     assert m["paper_other_order_gain"]["sampled_stable"] is False
     text = " ".join(getattr(b, "text", "") for b in section.blocks)

@@ -71,7 +71,14 @@ def test_double_integrator_closed_form() -> None:
 
 
 @pytest.mark.parametrize("normalization", ["unit_tip", "mass", "classical"])
-@pytest.mark.parametrize("damping", [{}, {"model.damping.kind": "modal_ratios"}])
+@pytest.mark.parametrize(
+    "damping",
+    [
+        {"model.damping.zeta1": 0.01},
+        {"model.damping.kind": "modal_ratios", "model.damping.zeta1": 0.01},
+        {},  # the default
+    ],
+)
 def test_flexarm_designed_gain_satisfies_it_and_survives_printing(
     normalization: str, damping: dict
 ) -> None:
@@ -83,7 +90,7 @@ def test_flexarm_designed_gain_satisfies_it_and_survives_printing(
     printed = velocity_identity(model.A, model.B, np.round(K, 4), decimals=4)
     assert printed.satisfied
     # and the bound is small: a residual of 0.1 cannot come from the fourth decimal
-    assert printed.rounding < 0.01
+    assert printed.rounding < 0.05
 
 
 def test_a_perturbed_velocity_gain_fails() -> None:

@@ -195,17 +195,19 @@ def test_the_printed_gain_is_no_lqr_gain_of_any_reading(study) -> None:
     assert all(abs(r.identity.residual) > 10 * r.identity.tolerance for r in study.results)
 
 
-def test_default_reading_verdicts(study) -> None:
-    v = study.base.verdicts
+def test_unit_tip_reading_verdicts(study) -> None:
+    unit_tip = Reading("unit_tip", (1, 1), "block", "block", "zeta1_1pct")
+    result = next(r for r in study.results if r.reading == unit_tip)
+    v = result.verdicts
     # alpha = 0 and x0 carrying angular momentum: no steady state, not a mean of a drift
     assert v["ol_ss"].ok is False and "drifts" in v["ol_ss"].value
     # the open loop never settles in the run: the fourfold claim cannot be assessed
     assert v["dfs_4x"].ok is None and "cannot be assessed" in v["dfs_4x"].value
     # the printed gain is unstable (flexarm.lqr says so): it ranks last, as unstable
-    gain = analyse_gain(BASE.model, study.base.gain_paper, BASE.rate_hz)
-    if not gain.sampled_stable:
-        assert v["rank"].ok is False and "LQR (unstable)" in v["rank"].value
-        assert v["rank"].value.endswith("LQR (unstable)")
+    s = load_scenario(overrides=unit_tip.overrides(BASE))
+    gain = analyse_gain(s.model, result.gain_paper, s.rate_hz)
+    assert not gain.sampled_stable  # docs/lqr.md, Sec. 7
+    assert v["rank"].ok is False and v["rank"].value.endswith("LQR (unstable)")
 
 
 def test_readings_needs_two_modes_and_a_spectrum() -> None:

@@ -60,8 +60,11 @@ def test_every_section_shares_the_context_computations(monkeypatch):
 
 
 def test_the_divergent_run_is_the_papers_printed_gain():
-    ctx = build_context(load_scenario())
-    # the printed gain is unstable on this model (docs/lqr.md); the designed one is not
+    # with unit-tip modes the printed gain is unstable on this model (docs/lqr.md, Sec. 7); the
+    # designed one is not
+    ctx = build_context(
+        load_scenario(overrides={"model.normalization": "unit_tip", "model.damping.zeta1": 0.01})
+    )
     assert ctx.lqr.paper.stable is False and ctx.lqr.designed.stable is True
     assert ctx.divergent == frozenset({"lqr-paper"})
 

@@ -71,7 +71,8 @@ def test_held_control_matches_the_exact_zoh_solution_to_rk4_accuracy():
 
 
 def test_outputs_and_modal_views():
-    s = load_scenario(overrides={"simulation.duration_s": 0.1})
+    # unit-tip modes: the tip deflection is the sum of the q_i
+    s = load_scenario(overrides={"simulation.duration_s": 0.1, "model.normalization": "unit_tip"})
     traj = run(s, "open")
     assert traj.states.shape == (101, 6)
     np.testing.assert_allclose(traj.tip_deflection, traj.modal.sum(axis=1), rtol=1e-12)
