@@ -96,9 +96,10 @@ def test_a_slew_with_each_tracking_controller_reaches_the_target(controller):
     m = maneuver_metrics(traj)
     assert abs(m.final_error_rad) < 2e-3 * 0.5, controller
     assert m.settle_time_s is not None
-    # the residual is w(L) = sum phi_i(L) q_i = q_1 + q_2 (unit-tip modes) after the move
+    # the residual is w(L) = sum phi_i(L) q_i after the move, phi_i(L) from the mode shapes
     after = traj.time >= m.reference_end_s - 1e-12
-    w = traj.states[after, 1] + traj.states[after, 2]
+    phi_tip = s.model.mode_shape(np.array([s.model.beam.length]))[0]
+    w = traj.states[after, 1 : s.n_modes + 1] @ phi_tip
     assert m.residual_peak_m == pytest.approx(np.abs(w).max(), rel=1e-12)
     assert m.residual_rms_m == pytest.approx(np.sqrt(np.mean(w**2)), rel=1e-12)
     assert m.peak_torque_nm == pytest.approx(np.abs(traj.control).max(), rel=1e-15)
