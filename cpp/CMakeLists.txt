@@ -16,6 +16,7 @@ add_library(flexarm_core STATIC
   src/sim/step_map.cpp
   src/sim/simulate.cpp
   src/sim/batch.cpp
+  src/sim/batch_metrics.cpp
   src/sim/plant.cpp
   src/sim/signals.cpp
   src/sim/integrator.cpp

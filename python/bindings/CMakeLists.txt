@@ -11,6 +11,7 @@ pybind11_add_module(_core MODULE
   bind_analysis.cpp
   bind_limits.cpp
   bind_shaping.cpp
+  bind_batch_metrics.cpp
 )
 target_link_libraries(_core PRIVATE flexarm::core)
 target_compile_definitions(_core PRIVATE FLEXARM_VERSION_INFO="${PROJECT_VERSION}")

@@ -23,7 +23,8 @@ namespace py = pybind11;
 
 namespace flexarm::python {
 
-namespace {
+// The helpers down to parse_batch_items() are shared with bind_batch_metrics.cpp
+// (bindings.hpp).
 
 constexpr const char* kSensorNames[runtime::kNumSensors] = {
     "hub_angle", "hub_rate", "tip_deflection", "root_strain", "tip_acceleration"};
@@ -119,6 +120,37 @@ Plant as_plant(const py::handle& obj) {
   throw InvalidArgument("model must be an AmmModel, LinearPlant or GeneralPlant, got " +
                         py::str(py::type::of(obj)).cast<std::string>());
 }
+
+BatchInput parse_batch_items(const py::list& items) {
+  BatchInput in;
+  in.items.reserve(items.size());
+  for (const py::handle item : items) {
+    const auto entry = item.cast<py::tuple>();
+    if (entry.size() != 3 && entry.size() != 4) {
+      throw InvalidArgument("each batch item must be (model, controller, x0) or (model, "
+                            "controller, x0, signals), got " +
+                            std::to_string(entry.size()) + " entries");
+    }
+    BatchItem b;
+    if (py::isinstance<AmmModel>(entry[0])) {
+      b.model = entry[0].cast<const AmmModel*>();
+    } else {
+      in.plants.push_back(std::make_unique<Plant>(as_plant(entry[0])));
+      b.plant = in.plants.back().get();
+    }
+    b.controller = entry[1].cast<Controller>();
+    b.x0 = entry[2].cast<Eigen::VectorXd>();
+    if (entry.size() == 4) b.signals = signals_from_dict(entry[3].cast<py::dict>());
+    in.any_signals = in.any_signals || !b.signals.empty();
+    in.items.push_back(std::move(b));
+  }
+  in.first_states = in.items.empty() ? 0
+                    : in.items[0].plant ? plant_states(*in.items[0].plant)
+                                        : in.items[0].model->n_states();
+  return in;
+}
+
+namespace {
 
 py::dict to_dict(SimulationResult&& r) {
   py::dict out;
@@ -260,35 +292,10 @@ dict
       [](const py::list& items, double rate_hz, double duration_s, long long substeps,
          const std::string& integrator, double rtol, double atol, const std::string& method,
          long max_steps, bool states, int threads, double divergence_factor) {
-        std::vector<BatchItem> batch;
-        std::vector<std::unique_ptr<Plant>> plants;  // for items given as plants
-        batch.reserve(items.size());
-        bool any_signals = false;
-        for (const py::handle item : items) {
-          const auto entry = item.cast<py::tuple>();
-          if (entry.size() != 3 && entry.size() != 4) {
-            throw InvalidArgument("each batch item must be (model, controller, x0) or (model, "
-                                  "controller, x0, signals), got " +
-                                  std::to_string(entry.size()) + " entries");
-          }
-          BatchItem b;
-          if (py::isinstance<AmmModel>(entry[0])) {
-            b.model = entry[0].cast<const AmmModel*>();
-          } else {
-            plants.push_back(std::make_unique<Plant>(as_plant(entry[0])));
-            b.plant = plants.back().get();
-          }
-          b.controller = entry[1].cast<Controller>();
-          b.x0 = entry[2].cast<Eigen::VectorXd>();
-          if (entry.size() == 4) b.signals = signals_from_dict(entry[3].cast<py::dict>());
-          any_signals = any_signals || !b.signals.empty();
-          batch.push_back(std::move(b));
-        }
-        // the memory of the whole batch, counted with the states kept (an upper bound without)
-        const int first_states =
-            batch.empty() ? 0
-                          : (batch[0].plant ? plant_states(*batch[0].plant)
-                                            : batch[0].model->n_states());
+        BatchInput input = parse_batch_items(items);
+        const std::vector<BatchItem>& batch = input.items;
+        const bool any_signals = input.any_signals;
+        const int first_states = input.first_states;
         const SimulationOptions options = make_options(
             rate_hz, duration_s, substeps, integrator, rtol, atol, method, max_steps,
             divergence_factor, first_states, std::max<double>(1.0, batch.size()));

@@ -3,6 +3,12 @@
 
 #include <pybind11/pybind11.h>
 
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flexarm/sim/batch.hpp"
+
 namespace flexarm::python {
 
 void bind_model(pybind11::module_& m);
@@ -13,5 +19,26 @@ void bind_riccati(pybind11::module_& m);
 void bind_analysis(pybind11::module_& m);
 void bind_limits(pybind11::module_& m);
 void bind_shaping(pybind11::module_& m);
+void bind_batch_metrics(pybind11::module_& m);
+
+// Shared by the batch bindings (defined in bind_sim.cpp).
+
+/// The loop's options from simulate()'s keywords, checked against the run-size limits for
+/// `runs` runs of n_states states.
+SimulationOptions make_options(double rate_hz, double duration_s, long long substeps,
+                               const std::string& integrator, double rtol, double atol,
+                               const std::string& method, long max_steps,
+                               double divergence_factor, int n_states, double runs);
+
+/// A batch's items as simulate_batch() reads them: items[i] borrows plants or the models.
+struct BatchInput {
+  std::vector<BatchItem> items;
+  std::vector<std::unique_ptr<Plant>> plants;  ///< for items given as plants
+  bool any_signals = false;
+  int first_states = 0;  ///< states of the first item (0 for none)
+};
+
+/// The list of (model, controller, x0[, signals]) tuples of simulate_batch().
+BatchInput parse_batch_items(const pybind11::list& items);
 
 }  // namespace flexarm::python

@@ -54,4 +54,5 @@ PYBIND11_MODULE(_core, m) {
   flexarm::python::bind_analysis(m);
   flexarm::python::bind_limits(m);
   flexarm::python::bind_shaping(m);
+  flexarm::python::bind_batch_metrics(m);
 }

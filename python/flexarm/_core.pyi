@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
+__all__: list[str] = ['AmmModel', 'BATCH_STATUS', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'simulate_batch_metrics', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
 class BeamParameters:
     """
     Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
@@ -1607,6 +1607,13 @@ def simulate_batch(items: list, rate_hz: typing.SupportsFloat | typing.SupportsI
         that did not (its rows are NaN); 'error_kinds': None, 'invalid' (bad input, a ValueError
         for a single run), 'numerical' (divergence) or 'other'.
     """
+def simulate_batch_metrics(items: list, residual_from_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, threads: typing.SupportsInt | typing.SupportsIndex = 0, *, divergence_factor: typing.SupportsFloat | typing.SupportsIndex = 0.0, settling_band: typing.SupportsFloat | typing.SupportsIndex = 0.02, steady_window: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> dict:
+    """
+    :func:`simulate_batch` that returns each run's metrics instead of its trajectories (C++,
+    all cores, the GIL released; memory: a few trajectories per thread). Returns a dict of
+    (B,) arrays: 'status' (int8 index into BATCH_STATUS), 'stable', 'settling_time_s',
+    'tip_peak', 'tip_rms', 'torque_peak', 'residual', and 'errors' (list).
+    """
 def solve_care(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], B: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], R: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, balance: bool = True, scale: bool = True, max_refinement_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_residual: typing.SupportsFloat | typing.SupportsIndex = 1e-06, axis_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, rank_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> CareResult:
     """
     Stabilising solution of the CARE by Laub's Hamiltonian Schur method (docs/lqr.md).
@@ -1687,6 +1694,7 @@ def zoh_discretize(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m,
     -------
     ZohDiscretization
     """
+BATCH_STATUS: tuple = ('ok', 'invalid', 'numerical', 'other', 'divergent')
 DIVERGENCE_FACTOR: float = 1000000.0
 class _Limits:
     """

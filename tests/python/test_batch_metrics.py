@@ -1,0 +1,88 @@
+"""The metrics computed in C++ inside the batch (_core.simulate_batch_metrics) against the
+Python metrics of flexarm.analysis.metrics on the trajectories of the same runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm import _core
+from flexarm.analysis.metrics import decaying_batch, residual_batch, settling_batch
+from flexarm.config import load_scenario
+from flexarm.exceptions import InvalidParameterError
+
+
+def _items():
+    s = load_scenario(overrides={"simulation.duration_s": 1.0})
+    heavy = load_scenario(overrides={"simulation.duration_s": 1.0, "beam.payload_mass": 0.05})
+    items = [
+        (s.model, _core.DelayedFeedbackController(55.0, 5), s.initial_state),
+        (s.model, _core.DelayedFeedbackController(20.0, 2), s.initial_state),
+        (heavy.model, _core.PdController(1.2, 0.8), heavy.initial_state),
+        (s.model, _core.OpenLoop(), s.initial_state),
+        (s.model, _core.PdController(-1e4, 0.0), s.initial_state),  # diverges
+    ]
+    move = load_scenario(
+        overrides={
+            "simulation.duration_s": 1.0,
+            "reference.kind": "cycloidal",
+            "reference.angle": 0.3,
+            "reference.duration_s": 0.4,
+        }
+    )
+    items.append((move.model, _core.PdController(1.2, 0.8), move.initial_state, move.signals))
+    return items
+
+
+def test_metrics_equal_the_python_metrics_of_the_trajectories():
+    items = _items()
+    start = np.array([0.0, 0.25, 0.5, 0.0, 0.0, 0.4])
+    band, window = 0.02, 0.05
+    m = _core.simulate_batch_metrics(
+        items,
+        start,
+        duration_s=1.0,
+        threads=2,
+        divergence_factor=_core.DIVERGENCE_FACTOR,
+        settling_band=band,
+        steady_window=window,
+    )
+    full = _core.simulate_batch(items, duration_s=1.0, divergence_factor=_core.DIVERGENCE_FACTOR)
+    t, w, u = full["time"], full["outputs"][:, :, 2], full["control"]
+    ok = np.array([k is None for k in full["error_kinds"]])
+    assert ok.tolist() == [True, True, True, True, False, True]
+    assert [_core.BATCH_STATUS[s] for s in m["status"]] == [
+        "ok" if k is None else k for k in full["error_kinds"]
+    ]
+    ts, _, settled = settling_batch(t, w[ok], band, window)
+    np.testing.assert_allclose(m["settling_time_s"][ok], np.where(settled, ts, np.nan), rtol=1e-12)
+    np.testing.assert_allclose(m["tip_peak"][ok], np.abs(w[ok]).max(axis=1), rtol=1e-12)
+    np.testing.assert_allclose(m["tip_rms"][ok], np.sqrt(np.mean(w[ok] ** 2, axis=1)), rtol=1e-12)
+    np.testing.assert_allclose(m["torque_peak"][ok], np.abs(u[ok]).max(axis=1), rtol=1e-12)
+    np.testing.assert_allclose(
+        m["residual"][ok], residual_batch(t, w[ok], start[ok], window), rtol=1e-12
+    )
+    np.testing.assert_array_equal(m["stable"][ok], decaying_batch(w[ok], window))
+    # the open loop's lightly damped modes and the delayed feedback settle differently
+    assert m["stable"][0] and np.isfinite(m["settling_time_s"][0])
+    assert not m["stable"][4] and np.isnan(m["tip_peak"][4]) and m["errors"][4]
+
+
+def test_python_references_on_closed_forms():
+    t = np.arange(100) / 100.0
+    pulse = np.where(np.arange(100) < 10, 2.0, 0.0)
+    growing = np.exp(0.05 * np.arange(100)) * np.sin(0.7 * np.arange(100))
+    assert decaying_batch(np.vstack([pulse, growing])).tolist() == [True, False]
+    np.testing.assert_array_equal(residual_batch(t, pulse, [0.05]), [2.0])
+    np.testing.assert_array_equal(residual_batch(t, pulse, [0.1]), [0.0])
+    assert np.isnan(residual_batch(t, pulse, [1.5])[0])
+
+
+def test_bad_input_names_the_parameter():
+    items = _items()[:1]
+    with pytest.raises(InvalidParameterError, match="residual_from_s"):
+        _core.simulate_batch_metrics(items, np.array([-1.0]))
+    with pytest.raises(InvalidParameterError, match="residual_from_s size"):
+        _core.simulate_batch_metrics(items, np.zeros(2))
+    with pytest.raises(InvalidParameterError, match="settling_band"):
+        _core.simulate_batch_metrics(items, np.zeros(1), settling_band=1.5)
