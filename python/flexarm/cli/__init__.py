@@ -8,7 +8,18 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from flexarm.cli import lqr, modes, report, scenario, shaper, simulate, stability, sweep, verify
+from flexarm.cli import (
+    lqr,
+    modes,
+    report,
+    scenario,
+    shaper,
+    simulate,
+    stability,
+    study,
+    sweep,
+    verify,
+)
 
 COMMANDS: dict[str, ModuleType] = {
     "modes": modes,
@@ -16,6 +27,7 @@ COMMANDS: dict[str, ModuleType] = {
     "stability": stability,
     "lqr": lqr,
     "sweep": sweep,
+    "study": study,
     "report": report,
     "scenario": scenario,
     "verify": verify,

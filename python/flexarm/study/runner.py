@@ -1,0 +1,134 @@
+"""Running a study's runs: one chunk is a block of run ids with their parameters (numpy
+arrays) in and their metrics (numpy arrays) out, so that any engine can ship it. The worker
+rebuilds the scenario from the study's TOML data; nothing bound from C++ is pickled.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from flexarm import _core
+from flexarm.config import Scenario, scenario_from_mapping
+from flexarm.exceptions import FlexarmError
+from flexarm.simulation import make_controller, options
+from flexarm.study.spec import METRICS, typed_overrides
+
+__all__ = ["STATUS", "Chunk", "run_chunk"]
+
+#: The status column: how each run ended (``_core.BATCH_STATUS``, whose 'invalid' also covers
+#: a run whose parameters make no scenario, e.g. a negative stiffness).
+STATUS: tuple[str, ...] = tuple(_core.BATCH_STATUS)
+_INVALID = STATUS.index("invalid")
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """The work of one task: run ids (n,), controller index (n,), parameters (n, p)."""
+
+    run_id: np.ndarray
+    controller: np.ndarray
+    values: np.ndarray
+
+
+_BASES: dict[str, Scenario] = {}  # per worker process: the base scenario of each study
+
+
+def _base(data: Mapping[str, Any], source: str) -> Scenario:
+    key = repr(data)
+    if key not in _BASES:
+        _BASES.clear()
+        _BASES[key] = scenario_from_mapping(data, source)
+    return _BASES[key]
+
+
+def _is_controller_key(key: str) -> bool:
+    return key.startswith("controllers.")
+
+
+def run_chunk(
+    data: Mapping[str, Any],
+    source: str,
+    controllers: Sequence[str],
+    parameters: Sequence[str],
+    chunk: Chunk,
+    threads: int = 0,
+) -> dict[str, np.ndarray]:
+    """Simulate a chunk's runs in one C++ batch and return their metrics.
+
+    Each run's plant (beam, model, initial state, signals) comes from the base scenario with
+    all of the run's parameters; its controller from the base scenario with only the
+    ``controllers.*`` ones: a design such as the LQR is made on the nominal model, and the
+    study asks how it fares on the others.
+
+    Returns
+    -------
+    dict of ndarray (n,)
+        'run_id', 'status' (index into STATUS), 'stable' (bool), the METRICS (NaN where a
+        run did not complete), and 'error' (object: None or the message).
+    """
+    base = _base(data, source)
+    n = len(chunk.run_id)
+    items: list[tuple[Any, ...]] = []
+    index = np.full(n, -1)
+    residual_from: list[float] = []
+    errors: list[str | None] = [None] * n
+    controller_scenarios: dict[tuple[Any, ...], Scenario] = {}
+    for i in range(n):
+        values = dict(zip(parameters, chunk.values[i].tolist(), strict=True))
+        name = controllers[int(chunk.controller[i])]
+        try:
+            overrides = typed_overrides(base, values)
+            scenario = base.with_overrides(overrides) if overrides else base
+            law_overrides = {k: v for k, v in overrides.items() if _is_controller_key(k)}
+            law_key = tuple(sorted(law_overrides.items()))
+            if law_key not in controller_scenarios:
+                controller_scenarios[law_key] = (
+                    base.with_overrides(law_overrides) if law_overrides else base
+                )
+            law = make_controller(controller_scenarios[law_key], name)
+            signals = scenario.signals
+            items.append(
+                (scenario.model, law, scenario.initial_state) + ((signals,) if signals else ())
+            )
+            profile = scenario.cached("study.reference", lambda s=scenario: _reference_end(s))
+            residual_from.append(profile)
+            index[i] = len(items) - 1
+        except (FlexarmError, ValueError) as err:
+            errors[i] = str(err)
+    result = _core.simulate_batch_metrics(
+        items,
+        np.asarray(residual_from, dtype=float),
+        **options(base),
+        threads=threads,
+        divergence_factor=_core.DIVERGENCE_FACTOR,
+        settling_band=base.tables.analysis.settling_band,
+        steady_window=base.tables.analysis.steady_window,
+    )
+    ran = index >= 0
+    out: dict[str, np.ndarray] = {"run_id": np.asarray(chunk.run_id, dtype=np.int64)}
+    status = np.full(n, _INVALID, dtype=np.int8)
+    status[ran] = result["status"]
+    out["status"] = status
+    stable = np.zeros(n, dtype=bool)
+    stable[ran] = result["stable"]
+    out["stable"] = stable
+    for metric in METRICS:
+        column = np.full(n, np.nan)
+        column[ran] = result[metric]
+        out[metric] = column
+    for i in np.flatnonzero(ran):
+        errors[i] = result["errors"][index[i]]
+    out["error"] = np.array(errors, dtype=object)
+    return out
+
+
+def _reference_end(scenario: Scenario) -> float:
+    """When the scenario's maneuver ends (its reference stops), s; 0 without a reference."""
+    from flexarm.signals import reference_profile
+
+    profile = reference_profile(scenario.tables.reference, scenario.model)
+    return 0.0 if profile is None else float(profile.end_time_s)
