@@ -44,7 +44,8 @@ $(VENV)/.deps: pyproject.toml | system-packages
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "numpy>=1.24" "scipy>=1.10" "matplotlib>=3.7" "pytest>=7.4" \
-	  "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.16" ninja "control>=0.10"
+	  "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.16" ninja "control>=0.10" \
+	  "dask[distributed]>=2024.8" "pyarrow>=15" "playwright>=1.40"
 	touch $@
 
 # One CMake build tree, $(BUILD)/cpp, compiles the C++ core once for everything:
