@@ -85,3 +85,15 @@ def test_paper_table_verdicts_follow_from_the_numbers(report_dir):
     assert all(r["verdict"] in ("agree", "disagree", NOT_ASSESSED) for r in rows.values())
     md = (report_dir / "report.md").read_text()
     assert "| claim | paper | this model | verdict | interpretation |" in md
+
+
+def test_index_html_in_a_browser(report_dir):
+    from browser import load_page
+
+    page = load_page(report_dir / "index.html")
+    source = (report_dir / "index.html").read_text()
+    assert page["errors"] == []
+    assert len(page["images"]) == source.count("<img") > 5
+    assert all(width > 0 for width in page["images"])  # every figure decoded and shown
+    rows = [t.count("<tr>") for t in source.split("<table>")[1:]]
+    assert page["tables"] == rows and min(rows) >= 2  # each table with its header and rows
