@@ -34,11 +34,25 @@ seed = 3
 """
 
 
-@pytest.fixture
-def study_file(tmp_path):
-    path = tmp_path / "study.toml"
+@pytest.fixture(scope="module")
+def study_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("study") / "study.toml"
     path.write_text(STUDY)
     return path
+
+
+@pytest.fixture(scope="module")
+def study_out(study_file):
+    """`flexarm study` run once for the tests of its outputs; (folder, what it printed)."""
+    import contextlib
+    import io
+
+    out = study_file.with_name("out")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        args = ["study", "--scenario", str(study_file), "--out", str(out), "--table", "csv"]
+        assert main([*args, "--quiet"]) == 0
+    return out, printed.getvalue()
 
 
 def test_draws_are_numpy_generators_seeded_per_parameter(study_file):
@@ -174,15 +188,8 @@ def test_summary_against_numpy_and_scipy(study_file):
     assert lqr_rank["controllers.dfs.tau_s"]["max_abs_rho"] < 0.8
 
 
-def test_command_writes_the_table_summary_and_page(study_file, tmp_path, capsys):
-    out = tmp_path / "out"
-    assert (
-        main(
-            ["study", "--scenario", str(study_file), "--out", str(out), "--table", "csv", "--quiet"]
-        )
-        == 0
-    )
-    printed = capsys.readouterr().out
+def test_command_writes_the_table_summary_and_page(study_out):
+    out, printed = study_out
     assert "dfs: P(stable) =" in printed and "lqr: P(stable) =" in printed
     with open(out / "runs.csv", newline="") as f:
         rows = list(csv.DictReader(f))
@@ -197,26 +204,23 @@ def test_command_writes_the_table_summary_and_page(study_file, tmp_path, capsys)
 
 def test_parquet_table_reads_back(study_file, tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
-    out = tmp_path / "out"
-    assert main(["study", "--scenario", str(study_file), "--out", str(out), "--quiet"]) == 0
-    table = pq.read_table(out / "runs.parquet").to_pydict()
+    from flexarm.study.results import write_table
+
     spec = load_study(study_file)
     expected = run_table(spec, run_study(spec))
+    write_table(expected, tmp_path / "runs.parquet", "parquet")
+    table = pq.read_table(tmp_path / "runs.parquet").to_pydict()
+    assert list(table) == list(expected)
     assert table["run_id"] == expected["run_id"].tolist()
     np.testing.assert_array_equal(table["tip_rms"], expected["tip_rms"])
     assert table["controller"] == expected["controller"].tolist()
+    assert table["error"] == expected["error"].tolist()
 
 
-def test_summary_page_in_a_browser(study_file, tmp_path):
+def test_summary_page_in_a_browser(study_out):
     from browser import load_page
 
-    out = tmp_path / "out"
-    assert (
-        main(
-            ["study", "--scenario", str(study_file), "--out", str(out), "--table", "csv", "--quiet"]
-        )
-        == 0
-    )
+    out, _ = study_out
     page = load_page(out / "index.html")
     assert page["errors"] == []
     assert len(page["images"]) == 2 and all(w > 0 for w in page["images"])
