@@ -76,26 +76,29 @@ def run_chunk(
     index = np.full(n, -1)
     residual_from: list[float] = []
     errors: list[str | None] = [None] * n
-    controller_scenarios: dict[tuple[Any, ...], Scenario] = {}
+    # the plant's and the controller's scenarios, each built once per distinct set of its
+    # values in the chunk (the controllers of one sample share its plant)
+    plants: dict[tuple[Any, ...], Scenario | Exception] = {}
+    laws: dict[tuple[Any, ...], Scenario | Exception] = {}
     for i in range(n):
         values = dict(zip(parameters, chunk.values[i].tolist(), strict=True))
         name = controllers[int(chunk.controller[i])]
         try:
             overrides = typed_overrides(base, values)
-            scenario = base.with_overrides(overrides) if overrides else base
-            law_overrides = {k: v for k, v in overrides.items() if _is_controller_key(k)}
-            law_key = tuple(sorted(law_overrides.items()))
-            if law_key not in controller_scenarios:
-                controller_scenarios[law_key] = (
-                    base.with_overrides(law_overrides) if law_overrides else base
-                )
-            law = make_controller(controller_scenarios[law_key], name)
+            scenario = _cached(
+                plants, base, {k: v for k, v in overrides.items() if not _is_controller_key(k)}
+            )
+            law_scenario = _cached(
+                laws, base, {k: v for k, v in overrides.items() if _is_controller_key(k)}
+            )
+            law = make_controller(law_scenario, name)
             signals = scenario.signals
             items.append(
                 (scenario.model, law, scenario.initial_state) + ((signals,) if signals else ())
             )
-            profile = scenario.cached("study.reference", lambda s=scenario: _reference_end(s))
-            residual_from.append(profile)
+            residual_from.append(
+                scenario.cached("study.reference", lambda s=scenario: _reference_end(s))
+            )
             index[i] = len(items) - 1
         except (FlexarmError, ValueError) as err:
             errors[i] = str(err)
@@ -124,6 +127,22 @@ def run_chunk(
         errors[i] = result["errors"][index[i]]
     out["error"] = np.array(errors, dtype=object)
     return out
+
+
+def _cached(
+    cache: dict[tuple[Any, ...], Scenario | Exception], base: Scenario, overrides: dict[str, Any]
+) -> Scenario:
+    """``base.with_overrides(overrides)``, or its error, once per distinct overrides."""
+    key = tuple(overrides.items())
+    if key not in cache:
+        try:
+            cache[key] = base.with_overrides(overrides) if overrides else base
+        except (FlexarmError, ValueError) as err:
+            cache[key] = err
+    found = cache[key]
+    if isinstance(found, Exception):
+        raise found
+    return found
 
 
 def _reference_end(scenario: Scenario) -> float:

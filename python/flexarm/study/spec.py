@@ -139,16 +139,17 @@ class StudySpec:
 
     def runs(self) -> tuple[np.ndarray, np.ndarray]:
         """Every run's controller index (R,) and parameters (R, len(parameters)), run id
-        = row: controller-major, then grid point, then sample."""
+        = row: by grid point, then sample, then controller (the controllers of one sample are
+        neighbours, so that a chunk builds their plant once)."""
         points = np.array(list(itertools.product(*self.grid.values())), dtype=float)
         points = points.reshape(self.grid_points, len(self.grid))
         draws = self.draws()
-        per_controller = np.hstack(
+        cases = np.hstack(
             [np.repeat(points, self.samples, axis=0), np.tile(draws, (self.grid_points, 1))]
         )
-        n = per_controller.shape[0]
-        controller = np.repeat(np.arange(len(self.controllers)), n)
-        return controller, np.tile(per_controller, (len(self.controllers), 1))
+        k = len(self.controllers)
+        controller = np.tile(np.arange(k), cases.shape[0])
+        return controller, np.repeat(cases, k, axis=0)
 
 
 def _distribution(key: str, value: Any) -> Distribution:
