@@ -199,7 +199,7 @@ def test_command_writes_the_table_summary_and_page(study_out):
     stable = sum(r["stable"] == "True" for r in rows if r["controller"] == "dfs")
     assert summary["controllers"]["dfs"]["p_stable"] == stable / 12
     html = (out / "index.html").read_text()
-    assert html.count("<img") == 2 and "P(stable)" in html
+    assert html.count("<img") == 3 and "P(stable)" in html
 
 
 def test_parquet_table_reads_back(study_file, tmp_path):
@@ -223,6 +223,6 @@ def test_summary_page_in_a_browser(study_out):
     out, _ = study_out
     page = load_page(out / "index.html")
     assert page["errors"] == []
-    assert len(page["images"]) == 2 and all(w > 0 for w in page["images"])
+    assert len(page["images"]) == 3 and all(w > 0 for w in page["images"])
     # overview: header + 2 controllers; metrics: header + 2 x 5; sensitivity: header + 2 x 3
     assert page["tables"][:3] == [3, 11, 7]

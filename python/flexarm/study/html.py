@@ -53,7 +53,10 @@ def _edges(values: np.ndarray, key: str, spec: StudySpec) -> np.ndarray:
     return np.linspace(lo, hi if hi > lo else lo + 1.0, MAP_BINS + 1)
 
 
-def _stability_map(spec: StudySpec, table: Mapping[str, np.ndarray], x: str, y: str) -> Figure:
+def _probability_map(
+    spec: StudySpec, table: Mapping[str, np.ndarray], x: str, y: str, column: str, label: str
+) -> Figure:
+    """The fraction of runs with ``column`` true per cell of (x, y), one panel per controller."""
     fig = Figure(figsize=(4.2 * len(spec.controllers), 3.8), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(spec.controllers)))
     ex, ey = _edges(table[x], x, spec), _edges(table[y], y, spec)
@@ -61,9 +64,8 @@ def _stability_map(spec: StudySpec, table: Mapping[str, np.ndarray], x: str, y: 
     for ax, name in zip(axes, spec.controllers, strict=True):
         rows = table["controller"] == name
         total, _, _ = np.histogram2d(table[x][rows], table[y][rows], [ex, ey])
-        stable, _, _ = np.histogram2d(
-            table[x][rows & table["stable"]], table[y][rows & table["stable"]], [ex, ey]
-        )
+        hit = rows & table[column]
+        stable, _, _ = np.histogram2d(table[x][hit], table[y][hit], [ex, ey])
         with np.errstate(invalid="ignore", divide="ignore"):
             p = np.where(total > 0, stable / total, np.nan)
         image = ax.pcolormesh(ex, ey, p.T, vmin=0.0, vmax=1.0, cmap="RdYlGn")
@@ -71,7 +73,7 @@ def _stability_map(spec: StudySpec, table: Mapping[str, np.ndarray], x: str, y: 
         ax.set_xlabel(x)
         ax.set_ylabel(y)
     assert image is not None
-    fig.colorbar(image, ax=list(axes), label="P(stable)")
+    fig.colorbar(image, ax=list(axes), label=label)
     return fig
 
 
@@ -124,13 +126,17 @@ def summary_sections(
     axes = _axes_of_map(spec)
     if axes is not None:
         chart = Section("stability_map", "Probability of stability over two parameters")
-        chart.blocks.append(
-            FigureBlock(
-                "stability_map.png",
-                _stability_map(spec, table, *axes),
-                f"Fraction of stable runs per cell of {axes[0]} x {axes[1]} (grey: no run).",
+        for column, label, what in (
+            ("stable", "P(stable)", "stable runs"),
+            ("meets_target", "P(target)", "runs that meet the target"),
+        ):
+            chart.blocks.append(
+                FigureBlock(
+                    f"{column}_map.png",
+                    _probability_map(spec, table, *axes, column, label),
+                    f"Fraction of {what} per cell of {axes[0]} x {axes[1]} (white: no run).",
+                )
             )
-        )
         sections.append(chart)
     sensitivity = Section("sensitivity", "Which parameters matter")
     sensitivity.blocks.append(
