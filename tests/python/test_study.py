@@ -226,3 +226,39 @@ def test_summary_page_in_a_browser(study_out):
     assert len(page["images"]) == 3 and all(w > 0 for w in page["images"])
     # overview: header + 2 controllers; metrics: header + 2 x 5; sensitivity: header + 2 x 3
     assert page["tables"][:3] == [3, 11, 7]
+
+
+def test_a_grid_runs_every_draw_at_every_point(tmp_path):
+    path = tmp_path / "grid.toml"
+    path.write_text(
+        STUDY.replace("samples = 12", "samples = 3")
+        + '[sweep.grid]\n"controllers.dfs.k" = [20.0, 40.0]\n"model.damping.zeta1" = [0.01, 0.02]\n'
+    )
+    spec = load_study(path)
+    controller, values = spec.runs()
+    assert spec.size == 2 * 4 * 3 == len(controller)
+    draws = spec.draws()
+    expected = [
+        (c, k, z, *draws[s])
+        for k in (20.0, 40.0)
+        for z in (0.01, 0.02)
+        for s in range(3)
+        for c in range(2)
+    ]
+    got = [(int(c), *v) for c, v in zip(controller, values.tolist(), strict=True)]
+    assert got == expected
+    assert spec.parameters[:2] == ["controllers.dfs.k", "model.damping.zeta1"]
+    both = tmp_path / "both.toml"
+    both.write_text(STUDY + '[sweep.grid]\n"beam.payload_mass" = [0.0, 0.1]\n')
+    with pytest.raises(ScenarioError, match=r"both in sweep\.grid and uncertain"):
+        load_study(both)
+
+
+def test_engine_options_are_checked(study_file, tmp_path, capsys):
+    out = str(tmp_path / "o")
+    base = ["study", "--scenario", str(study_file), "--out", out, "--quiet"]
+    assert main([*base, "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    assert "--scheduler tcp://127.0.0.1:1 needs --engine dask" in capsys.readouterr().err
+    assert main([*base, "--engine", "dask", "--workers", "0"]) == 2
+    with pytest.raises(SystemExit):
+        main([*base, "--engine", "spark"])
