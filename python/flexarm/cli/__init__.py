@@ -10,6 +10,7 @@ from types import ModuleType
 
 from flexarm.cli import (
     lqr,
+    maneuver,
     modes,
     report,
     scenario,
@@ -32,6 +33,7 @@ COMMANDS: dict[str, ModuleType] = {
     "scenario": scenario,
     "verify": verify,
     "shaper": shaper,
+    "maneuver": maneuver,
 }
 
 __all__ = ["COMMANDS"]
