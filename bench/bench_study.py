@@ -46,7 +46,7 @@ def python_metrics(items, start, a):
                 np.abs(w).max(axis=1),
                 np.sqrt(np.mean(w**2, axis=1)),
                 np.abs(u).max(axis=1),
-                residual_batch(t, w, start[i : i + CHUNK], a.steady_window),
+                residual_batch(t, w, start[i : i + CHUNK]),
                 decaying_batch(w, a.steady_window),
             )
         )

@@ -106,7 +106,7 @@ dict of ndarray (B,)
     'divergent'); 'stable' (bool: completed, and the tip deflection's largest deviation from
     its steady state is smaller in the second half of the run than in the first); 'settling_time_s' (tip deflection, s,
     NaN if not settled); 'tip_peak' and 'tip_rms' (m); 'torque_peak' (N m); 'residual'
-    (max deviation of the tip deflection from its steady state after residual_from_s, m);
+    (max |tip deflection| from residual_from_s on, m);
     NaN metrics for a run that did not complete; 'errors': a list, None or the message.
 )doc");
 }

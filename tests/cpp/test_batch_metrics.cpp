@@ -48,7 +48,7 @@ TEST(RunMetrics, AConstantSignalHasSettledAtOnce) {
   const RunMetrics m = metrics_of(w, u, 10.0);
   EXPECT_TRUE(m.stable);
   EXPECT_EQ(m.settling_time_s, 0.0);
-  EXPECT_EQ(m.residual, 0.0);
+  EXPECT_EQ(m.residual, 0.25);  // max |w|: a static deflection counts
   EXPECT_DOUBLE_EQ(m.tip_rms, 0.25);
 }
 

@@ -59,13 +59,34 @@ def test_metrics_equal_the_python_metrics_of_the_trajectories():
     np.testing.assert_allclose(m["tip_peak"][ok], np.abs(w[ok]).max(axis=1), rtol=1e-12)
     np.testing.assert_allclose(m["tip_rms"][ok], np.sqrt(np.mean(w[ok] ** 2, axis=1)), rtol=1e-12)
     np.testing.assert_allclose(m["torque_peak"][ok], np.abs(u[ok]).max(axis=1), rtol=1e-12)
-    np.testing.assert_allclose(
-        m["residual"][ok], residual_batch(t, w[ok], start[ok], window), rtol=1e-12
-    )
+    np.testing.assert_allclose(m["residual"][ok], residual_batch(t, w[ok], start[ok]), rtol=1e-12)
     np.testing.assert_array_equal(m["stable"][ok], decaying_batch(w[ok], window))
     # the open loop's lightly damped modes and the delayed feedback settle differently
     assert m["stable"][0] and np.isfinite(m["settling_time_s"][0])
     assert not m["stable"][4] and np.isnan(m["tip_peak"][4]) and m["errors"][4]
+
+
+def test_residual_and_torque_equal_the_maneuver_metrics_of_a_slew():
+    from flexarm.analysis.maneuver import maneuver_metrics
+    from flexarm.simulation import run
+
+    s = load_scenario(
+        overrides={
+            "reference.kind": "trapezoidal",
+            "reference.angle": 0.5,
+            "reference.shaper": "zv",
+            "simulation.duration_s": 1.5,
+        }
+    )
+    slew = maneuver_metrics(run(s, "pd"), length_m=s.tables.beam.length)
+    m = _core.simulate_batch_metrics(
+        [(s.model, _core.PdController(1.2, 0.8), s.initial_state, s.signals)],
+        np.array([slew.reference_end_s]),
+        duration_s=1.5,
+        divergence_factor=_core.DIVERGENCE_FACTOR,
+    )
+    assert m["residual"][0] == pytest.approx(slew.residual_peak_m, rel=1e-12)
+    assert m["torque_peak"][0] == pytest.approx(slew.peak_torque_nm, rel=1e-12)
 
 
 def test_python_references_on_closed_forms():

@@ -74,8 +74,7 @@ RunMetrics run_metrics(const double* w, std::ptrdiff_t w_stride, const double* u
     m.residual = kNaN;
   } else {
     m.residual = 0.0;
-    for (Eigen::Index k = first; k < n; ++k)
-      m.residual = std::max(m.residual, std::abs(at(k) - w_inf));
+    for (Eigen::Index k = first; k < n; ++k) m.residual = std::max(m.residual, std::abs(at(k)));
   }
   return m;
 }

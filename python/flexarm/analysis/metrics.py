@@ -67,33 +67,27 @@ def settling_batch(
     return (np.where(finite, time, np.nan), np.where(finite, y_inf, np.nan), settled & finite)
 
 
-def _tail_and_deviation(y: np.ndarray, steady_window: float) -> tuple[int, np.ndarray]:
-    tail = max(1, round(steady_window * y.shape[-1]))
-    return tail, np.abs(y - y[:, -tail:].mean(axis=1)[:, None])
-
-
 def decaying_batch(y: np.ndarray, steady_window: float = 0.05) -> np.ndarray:
     """Whether each signal of ``y`` (B, N) is not growing: its largest deviation from the
     steady state (the mean over the final ``steady_window`` fraction) in the second half of
     the run (samples k >= N // 2) is below the largest in the first half, or it has no
     deviation at all. (B,) bools; False for a signal with a non-finite sample."""
     y = np.atleast_2d(np.asarray(y, dtype=float))
-    _, dev = _tail_and_deviation(y, steady_window)
+    tail = max(1, round(steady_window * y.shape[1]))
+    dev = np.abs(y - y[:, -tail:].mean(axis=1)[:, None])
     half = y.shape[1] // 2
     first, second = dev[:, :half].max(axis=1, initial=0.0), dev[:, half:].max(axis=1)
     decaying = ((first == 0.0) & (second == 0.0)) | (second < first)
     return decaying & np.isfinite(y).all(axis=1)
 
 
-def residual_batch(
-    t: np.ndarray, y: np.ndarray, start_s: np.ndarray | float, steady_window: float = 0.05
-) -> np.ndarray:
-    """Residual vibration: the largest deviation of each signal of ``y`` (B, N) from its
-    steady state over t >= ``start_s`` (the end of the maneuver, s; per signal or one for
-    all), in the signal's unit. NaN where no sample is that late."""
+def residual_batch(t: np.ndarray, y: np.ndarray, start_s: np.ndarray | float) -> np.ndarray:
+    """Residual vibration: max |y| of each signal of ``y`` (B, N) over t >= ``start_s`` (the
+    end of the maneuver, s; per signal or one for all), in the signal's unit. NaN where no
+    sample is that late."""
     t = np.asarray(t, dtype=float)
     y = np.atleast_2d(np.asarray(y, dtype=float))
-    _, dev = _tail_and_deviation(y, steady_window)
+    dev = np.abs(y)
     start = np.broadcast_to(np.asarray(start_s, dtype=float), (y.shape[0],))
     after = t[None, :] >= (start - 1e-12 * np.maximum(1.0, start))[:, None]
     out = np.where(after, dev, -np.inf).max(axis=1)

@@ -146,8 +146,14 @@ def _cached(
 
 
 def _reference_end(scenario: Scenario) -> float:
-    """When the scenario's maneuver ends (its reference stops), s; 0 without a reference."""
-    from flexarm.signals import reference_profile
+    """When the scenario's maneuver ends, s: the first sample from which the reference the
+    loop tracks (shaped, if the scenario has a shaper) stays at its final value, as
+    python/flexarm/analysis/maneuver.py finds it; 0 without a reference."""
+    from flexarm.signals import tracked_reference
 
-    profile = reference_profile(scenario.tables.reference, scenario.model)
-    return 0.0 if profile is None else float(profile.end_time_s)
+    r = tracked_reference(scenario.signals)
+    if r is None:
+        return 0.0
+    eps = 1e-12 * max(float(np.abs(r).max()), 1e-300)
+    away = np.flatnonzero(np.abs(r - r[-1]) > eps)
+    return (int(away[-1]) + 1) / scenario.rate_hz if away.size else 0.0

@@ -31,8 +31,9 @@ struct RunMetrics {
   double tip_peak = 0.0;     ///< max |w|, m
   double tip_rms = 0.0;      ///< sqrt(mean w^2), m
   double torque_peak = 0.0;  ///< max |u|, N m
-  /// Residual vibration: max |w - w_inf| over t_k >= residual_from_s of the item (the end of
-  /// the maneuver), m; NaN if the run ends before then.
+  /// Residual vibration: max |w| over t_k >= residual_from_s of the item (the end of the
+  /// maneuver; as residual_peak_m of python/flexarm/analysis/maneuver.py), m; NaN if the run
+  /// ends before then.
   double residual = 0.0;
 };
 
