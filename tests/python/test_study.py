@@ -262,3 +262,17 @@ def test_engine_options_are_checked(study_file, tmp_path, capsys):
     assert main([*base, "--engine", "dask", "--workers", "0"]) == 2
     with pytest.raises(SystemExit):
         main([*base, "--engine", "spark"])
+
+
+def test_parquet_without_pyarrow_is_refused_and_csv_needs_none(
+    study_file, tmp_path, monkeypatch, capsys
+):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # `import pyarrow` now raises ImportError
+    base = ["study", "--scenario", str(study_file), "--quiet", "--json"]
+    assert main([*base, "--out", str(tmp_path / "p")]) == 2
+    assert "--table parquet needs pyarrow" in capsys.readouterr().err
+    assert main([*base, "--out", str(tmp_path / "c"), "--table", "csv"]) == 0
+    summary = json.loads(capsys.readouterr().out)  # --json: the summary, valid JSON
+    assert summary["controllers"]["lqr"]["runs"] == 12 and summary["engine"] == "local"
