@@ -128,6 +128,7 @@ def test_bad_study_tables_are_refused(tmp_path):
         (STUDY.replace('["dfs", "lqr"]', '["dfs", "fuzzy"]'), "study.controllers must be one of"),
         (STUDY.replace("settling_time_s = 0.4", "overshoot = 0.4"), "study.target.overshoot"),
         (STUDY.replace("samples = 12", "samples = 0"), "uncertainty.samples must be"),
+        (STUDY.replace("samples = 12", "samples = 600000"), "the study has 1.2e"),
         (STUDY.replace("[study]", "[studies]"), "needs a \\[study\\] table|unknown"),
     ]:
         path.write_text(text)

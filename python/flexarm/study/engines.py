@@ -53,7 +53,17 @@ def _local(spec: StudySpec, progress: Progress, threads: int) -> list[dict[str, 
     parts, done = [], 0
     for chunk in chunks(spec, CHUNK):
         parts.append(
-            call_interruptibly("study", run_chunk, *_args(spec), chunk, threads, quiet=True)
+            call_interruptibly(
+                "study",
+                run_chunk,
+                spec.data,
+                spec.source,
+                spec.controllers,
+                spec.parameters,
+                chunk,
+                threads,
+                quiet=True,
+            )
         )
         done += len(chunk.run_id)
         progress(done, spec.size)
@@ -99,7 +109,9 @@ def _dask(
 
 
 def _run_dask_chunk(args: tuple[Any, ...], chunk: Chunk) -> dict[str, np.ndarray]:
-    return run_chunk(*args, chunk, threads=1)  # one C++ thread per Dask worker thread
+    data, source, controllers, parameters = args
+    # one C++ thread per Dask worker thread
+    return run_chunk(data, source, controllers, parameters, chunk, threads=1)
 
 
 def run_study(

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -97,7 +98,7 @@ def run_chunk(
                 (scenario.model, law, scenario.initial_state) + ((signals,) if signals else ())
             )
             residual_from.append(
-                scenario.cached("study.reference", lambda s=scenario: _reference_end(s))
+                scenario.cached("study.reference", partial(_reference_end, scenario))
             )
             index[i] = len(items) - 1
         except (FlexarmError, ValueError) as err:
@@ -123,8 +124,8 @@ def run_chunk(
         column = np.full(n, np.nan)
         column[ran] = result[metric]
         out[metric] = column
-    for i in np.flatnonzero(ran):
-        errors[i] = result["errors"][index[i]]
+    for j in np.flatnonzero(ran).tolist():
+        errors[j] = result["errors"][index[j]]
     out["error"] = np.array(errors, dtype=object)
     return out
 

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from flexarm import controllers
+from flexarm import _core, controllers
 from flexarm.config import Scenario, read_toml, scenario_from_mapping, short_repr
 from flexarm.exceptions import ScenarioError
 from flexarm.schema import check_choice, check_number
@@ -209,7 +209,7 @@ def load_study(path: str | Path) -> StudySpec:
     ScenarioError
         Naming the bad key, the value and what is allowed.
     """
-    from flexarm.sweep import _check_size, _grid_values  # the sweep file's grid, as it reads it
+    from flexarm.sweep import _grid_values  # the sweep file's grid, as it reads it
 
     data = read_toml(path)
     study = data.pop("study", None)
@@ -255,13 +255,27 @@ def load_study(path: str | Path) -> StudySpec:
 
     base = scenario_from_mapping(data, str(path))
     spec = StudySpec(base.data, str(path), chosen, grid, uncertain, int(samples), int(seed), limits)
-    _check_size(base, {"runs": range(spec.size)})  # the sweep limits, on the runs
+    _check_runs(base, spec.size)
     first = {
         **{k: v[0] for k, v in grid.items()},
         **{d.key: d.draw(spec.seed, 1)[0] for d in uncertain},
     }
     base.with_overrides(typed_overrides(base, first))  # every key exists, with a usable type
     return spec
+
+
+def _check_runs(base: Scenario, runs: int) -> None:
+    """The study's runs and the samples they simulate against the sweep limits
+    (docs/limits.md), before anything runs."""
+    limits = _core.limits
+    samples = runs * (base.duration_s * base.rate_hz + 1)
+    if runs > limits.MAX_SWEEP_POINTS or samples > limits.MAX_SWEEP_SAMPLES:
+        raise ScenarioError(
+            f"the study has {runs:.4g} runs of {base.duration_s * base.rate_hz + 1:.4g} samples;"
+            f" the limits are {limits.MAX_SWEEP_POINTS:g} runs and "
+            f"{limits.MAX_SWEEP_SAMPLES:g} samples (docs/limits.md): fewer samples, grid points "
+            "or controllers, or a shorter duration"
+        )
 
 
 def typed_overrides(base: Scenario, values: Mapping[str, float]) -> dict[str, Any]:
