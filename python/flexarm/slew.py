@@ -132,8 +132,9 @@ def run_slews(
     controller : str
         A registered controller name.
     plants : mapping of label -> Scenario, optional
-        The scenario whose model a run simulates when it is not the one the run was designed
-        on (e.g. the arm with a payload the design does not know); default: the same.
+        The scenario whose plant (``Scenario.plant``: ``model.kind``) a run simulates when it
+        is not the one the run was designed on (e.g. the arm with a payload the design does
+        not know); default: the same.
 
     Raises
     ------
@@ -163,7 +164,7 @@ def run_slews(
     )
     plants = plants or {}
     items = [
-        (plants.get(label, s).model, make_controller(s, controller), s.initial_state, s.signals)
+        (plants.get(label, s).plant, make_controller(s, controller), s.initial_state, s.signals)
         for label, s in runs.items()
     ]
     result = call_interruptibly(
