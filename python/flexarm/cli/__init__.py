@@ -18,6 +18,7 @@ from flexarm.cli import (
     shaper,
     simulate,
     stability,
+    study,
     sweep,
     verify,
 )
@@ -29,6 +30,7 @@ COMMANDS: dict[str, ModuleType] = {
     "lqr": lqr,
     "readings": readings,
     "sweep": sweep,
+    "study": study,
     "report": report,
     "scenario": scenario,
     "verify": verify,
