@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
+import threading
 from collections.abc import Sequence
 from typing import NoReturn
 
-from flexarm._interrupt import EXIT_INTERRUPTED, restore_default_handler
+from flexarm._interrupt import EXIT_INTERRUPTED, is_command_line, restore_default_handler
 from flexarm.exceptions import FlexarmError
 
 __all__ = ["main"]
@@ -60,6 +62,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         print(f"{command}: interrupted", file=sys.stderr)
+        if is_command_line() and threading.active_count() > 1:
+            # a C++ call abandoned in a worker thread (simulation.call_interruptibly) must not
+            # outlive the interpreter: at finalisation Python ends such a thread with a forced
+            # unwind through C++ frames, which aborts the process (SIGABRT instead of 130)
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(OSError, ValueError):
+                    stream.flush()
+            os._exit(EXIT_INTERRUPTED)
         return EXIT_INTERRUPTED
 
 

@@ -14,7 +14,7 @@ import signal
 import sys
 from types import FrameType
 
-__all__ = ["EXIT_INTERRUPTED", "exit_quietly", "restore_default_handler"]
+__all__ = ["EXIT_INTERRUPTED", "exit_quietly", "is_command_line", "restore_default_handler"]
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for Ctrl-C
 
@@ -52,14 +52,16 @@ def _is_command_line(argv: list[str]) -> bool:
     return False
 
 
+def is_command_line() -> bool:
+    """Whether this process is flexarm's command line (not a program that imports it)."""
+    return _is_command_line(getattr(sys, "orig_argv", []))
+
+
 def restore_default_handler() -> None:
     """Python's SIGINT handler (KeyboardInterrupt) back, if this module replaced it."""
     if signal.getsignal(signal.SIGINT) is exit_quietly:
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
-if (
-    _is_command_line(getattr(sys, "orig_argv", []))
-    and signal.getsignal(signal.SIGINT) is signal.default_int_handler
-):
+if is_command_line() and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
     signal.signal(signal.SIGINT, exit_quietly)

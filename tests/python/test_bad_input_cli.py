@@ -93,6 +93,9 @@ CASES: list[Case] = [
          _write(OLD_CSV)),
     Case("report out holds other files", ("report", "--out", "{tmp}/rep"),
          "it holds 'notes.txt'", _write({**OLD_REPORT, "rep/notes.txt": "mine"})),
+    Case("report with an unknown section keeps the old report",
+         ("report", "--out", "{tmp}/rep", "--sections", "scenario,lqg"),
+         "sections must be one of scenario, paper", _write(OLD_REPORT)),
     Case("report with a bad scenario keeps the old report",
          ("report", "--out", "{tmp}/rep", "--scenario", "{tmp}/s.toml"),
          "unknown key 'controllers.pd.ki'", _write({**OLD_REPORT, **UNKNOWN_KEY})),
@@ -382,7 +385,11 @@ def test_ctrl_c_while_the_package_imports_exits_130_quietly(tmp_path, loaded):
 
 def _report_args(tmp: Path) -> tuple[str, ...]:
     (tmp / "short.toml").write_text("[simulation]\nduration_s = 0.5\n")
-    return ("report", "--out", "rep", "--scenario", "short.toml", "--quiet")
+    return ("report", "--out", "rep", "--scenario", "short.toml", "--quiet", *_FEW_SECTIONS)
+
+
+# the folder handling is the same for any set of sections; two keep these runs short
+_FEW_SECTIONS = ("--sections", "scenario,responses")
 
 
 def test_killed_and_interrupted_reports_keep_the_old_report(tmp_path):
@@ -413,7 +420,7 @@ def test_concurrent_reports_leave_one_whole_report(tmp_path):
     (tmp_path / "a.toml").write_text("[simulation]\nduration_s = 0.5\n")
     (tmp_path / "b.toml").write_text("[simulation]\nduration_s = 0.7\n")
     runs = [
-        flexarm("report", "--out", "rep", "--scenario", s, "--quiet", cwd=tmp_path)
+        flexarm("report", "--out", "rep", "--scenario", s, "--quiet", *_FEW_SECTIONS, cwd=tmp_path)
         for s in ("a.toml", "b.toml")
     ]
     for proc in runs:

@@ -92,3 +92,20 @@ def test_index_html_in_a_browser(report_dir):
     assert all(width > 0 for width in page["images"])  # every figure decoded and shown
     rows = [t.count("<tr>") for t in source.split("<table>")[1:]]
     assert page["tables"] == rows and min(rows) >= 2  # each table with its header and rows
+
+
+def test_sections_option_builds_only_the_named_sections_in_report_order(tmp_path):
+    from flexarm.report.sections import SECTION_BUILDERS, SECTION_NAMES
+
+    out = tmp_path / "rep"
+    assert main(["report", "--out", str(out), "--quiet", "--sections", "responses,scenario"]) == 0
+    headings = [ln for ln in (out / "report.md").read_text().splitlines() if ln.startswith("## ")]
+    assert len(headings) == 2
+    # report order, not the order given: scenario comes before responses
+    assert SECTION_NAMES.index("scenario") < SECTION_NAMES.index("responses")
+    assert len(SECTION_BUILDERS) == len(SECTION_NAMES) > 2
+    md = (out / "report.md").read_text()
+    assert md.index(headings[0]) < md.index(headings[1])
+    assert "Response" in headings[1] or "response" in headings[1]
+    # the trajectories are written whatever the sections
+    assert len(list((out / "data").glob("trajectory_*.csv"))) == 5

@@ -41,8 +41,9 @@ def test_slow_slews_agree_and_the_difference_grows_as_the_rate_squared():
 
 def test_on_the_nonlinear_plant_the_unstable_printed_gain_is_left_out():
     """With unit-tip modes the paper's printed LQR gain is unstable (its closed loop has a root
-    in the right half-plane, test_report_context.py); on the nonlinear plant its growing run bends the beam
-    out of the model's range, and the report leaves that run out and says so, with the rest."""
+    in the right half-plane, test_report_context.py); on the nonlinear plant its growing run
+    bends the beam out of the model's range, and the report leaves that run out and says so,
+    with the rest."""
     from flexarm.report.context import PAPER_CONTROLLERS, build_context
     from flexarm.report.sections import responses_section
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
 from flexarm.exceptions import InvalidParameterError
-from flexarm.paper_claims import CLAIMS
-from flexarm.readings import ReadingResult, Study, run_study
+
+if TYPE_CHECKING:  # the study imports SciPy: only once the command runs
+    from flexarm.readings import ReadingResult, Study
 
 HELP = (
     "the readings study: every reading of what the paper leaves open (mode normalisation and "
@@ -25,11 +26,15 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
 
 
 def _row(r: ReadingResult, width: list[int]) -> str:
+    from flexarm.paper_claims import CLAIMS
+
     marks = [f"{r.verdicts[c.key].mark:>{w}}" for c, w in zip(CLAIMS, width, strict=True)]
     return f"{r.reproduced:>3} {r.label:<46} {' '.join(marks)} {r.identity.residual:>8.3f}"
 
 
 def print_table(study: Study, top: int | None = None) -> None:
+    from flexarm.paper_claims import CLAIMS
+
     """The readings as rows (best first), the claims as columns: Y reproduced, - not,
     ? cannot be assessed; claims marked * are not counted."""
     width = [max(len(c.short), 1) for c in CLAIMS]
@@ -55,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
     if args.top is not None and args.top < 1:
         raise InvalidParameterError(f"--top must be a whole number >= 1, got {args.top}")
     scenario = scenario_from_args(args)
+    from flexarm.readings import run_study
+
     study = run_study(scenario)
     if args.json:
         data: dict[str, Any] = study.to_dict()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import csv
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -13,9 +13,10 @@ import numpy as np
 from flexarm import __version__
 from flexarm.config import Scenario
 from flexarm.io import atomic_write, replaced_folder, write_json
-from flexarm.report.context import PAPER_CONTROLLERS, build_context
+from flexarm.report.context import PAPER_CONTROLLERS, ReportContext, build_context
 from flexarm.report.document import Section, render_html, render_markdown, save_figures
-from flexarm.report.sections import SECTION_BUILDERS
+from flexarm.report.sections import SECTION_BUILDERS, SECTION_NAMES, section_name
+from flexarm.schema import check_choice
 
 __all__ = ["write_report"]
 
@@ -38,8 +39,13 @@ def write_report(
     out_dir: str | Path,
     controllers: tuple[str, ...] = PAPER_CONTROLLERS,
     progress: Callable[[str], None] = lambda message: None,
+    sections: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Run the paper's scenarios and write the report into ``out_dir``.
+
+    ``sections`` names the sections to build (``SECTION_NAMES``, in report order whatever
+    the order given); None builds them all. The trajectories, spectra and metrics.json are
+    written either way.
 
     The report is built in a temporary folder beside ``out_dir`` and replaces it as a whole
     at the end (see :func:`flexarm.io.replaced_folder`): a failure or an interrupt leaves an
@@ -51,13 +57,25 @@ def write_report(
     ------
     OutputError
         If ``out_dir`` is empty, not a folder, holds other files, or cannot be written.
+    InvalidParameterError
+        For a section name that is not one of ``SECTION_NAMES``.
     """
+    builders = _builders(sections)
     start = time.perf_counter()
     with replaced_folder(out_dir, REPORT_ENTRIES) as out:
         progress(f"flexarm report -> {out_dir}")
-        metrics = _build(scenario, out, controllers, progress)
+        metrics = _build(scenario, out, controllers, progress, builders)
     progress(f"  done in {time.perf_counter() - start:.1f} s: {Path(out_dir) / 'index.html'}")
     return metrics
+
+
+def _builders(names: Sequence[str] | None) -> list[Callable[[ReportContext], Section]]:
+    """The builders of the named sections, in report order (all for None)."""
+    if names is None:
+        return list(SECTION_BUILDERS)
+    for name in names:
+        check_choice("sections", name, SECTION_NAMES)
+    return [b for b in SECTION_BUILDERS if section_name(b) in names]
 
 
 def _build(
@@ -65,13 +83,14 @@ def _build(
     out: Path,
     controllers: tuple[str, ...],
     progress: Callable[[str], None],
+    builders: Sequence[Callable[[ReportContext], Section]],
 ) -> dict[str, Any]:
     (out / "figures").mkdir()
     (out / "data").mkdir()
     ctx = build_context(scenario, controllers, progress)
     sections: list[Section] = []
-    for builder in SECTION_BUILDERS:
-        progress(f"  section: {builder.__name__.removesuffix('_section').replace('_', ' ')}")
+    for builder in builders:
+        progress(f"  section: {section_name(builder).replace('_', ' ')}")
         sections.append(builder(ctx))
     progress("  saving figures")
     save_figures(sections, out / "figures")

@@ -22,7 +22,7 @@ from flexarm.report.readings import readings_section
 from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS
 
-__all__ = ["SECTION_BUILDERS"]
+__all__ = ["SECTION_BUILDERS", "SECTION_NAMES", "section_name"]
 
 
 def scenario_section(ctx: ReportContext) -> Section:
@@ -294,3 +294,12 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     convergence_section,
     verification_section,
 ]
+
+
+def section_name(builder: Callable[[ReportContext], Section]) -> str:
+    """A builder's name on the command line: ``lqr_section`` -> ``lqr``."""
+    return builder.__name__.removesuffix("_section")
+
+
+#: The section names ``flexarm report --sections`` takes, in report order.
+SECTION_NAMES: tuple[str, ...] = tuple(section_name(b) for b in SECTION_BUILDERS)
