@@ -27,6 +27,9 @@ flexarm_add_test(rk4_stability)
 target_include_directories(test_rk4_stability PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # test_signals checks the loop's private noise generator (cpp/src/sim/loop_internal.hpp).
 target_include_directories(test_signals PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+# test_step_kernel checks the fast path's private kernel (cpp/src/sim/step_kernel.hpp).
+flexarm_add_test(step_kernel)
+target_include_directories(test_step_kernel PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 flexarm_add_test(cvode_integrator)
 flexarm_add_test(quasi_polynomial)
 flexarm_add_test(delay_stability)

@@ -49,11 +49,13 @@ void check_run_size(double duration_s, double rate_hz, double substeps, int n_st
   const double samples = duration_s * rate_hz;
   // without the model's size, the smallest model (1 mode, 4 states) gives a lower bound
   const double bytes = trajectory_bytes(samples + 1.0, n_states > 0 ? n_states : 4) * runs;
-  const std::string memory = " would need " + std::string(n_states > 0 ? "" : "at least ") +
-                             format_bytes(bytes) + " for the trajectory" +
-                             (runs > 1.0 ? "s of " + number(runs) + " runs" : std::string());
+  // the message is built only for a refusal: every run passes here, most more than once
+  auto memory = [&] {
+    return " would need " + std::string(n_states > 0 ? "" : "at least ") + format_bytes(bytes) +
+           " for the trajectory" + (runs > 1.0 ? "s of " + number(runs) + " runs" : std::string());
+  };
   if (!(samples <= kMaxSamples)) {
-    refuse("duration_s * rate_hz = " + number(samples) + " samples" + memory,
+    refuse("duration_s * rate_hz = " + number(samples) + " samples" + memory(),
            number(kMaxSamples) + " samples (" + number(kMaxSamples / rate_hz) + " s at " +
                number(rate_hz) + " Hz)");
   }
@@ -71,7 +73,7 @@ void check_run_size(double duration_s, double rate_hz, double substeps, int n_st
   }
   if (n_states > 0 && !(bytes <= kMaxTrajectoryBytes)) {
     refuse("duration_s * rate_hz = " + number(samples) + " samples of " + std::to_string(n_states) +
-               " states" + memory,
+               " states" + memory(),
            format_bytes(kMaxTrajectoryBytes));
   }
 }

@@ -30,6 +30,10 @@ RunEnd run_into(const Plant& plant, const Controller& controller,
                 const Eigen::Ref<const Eigen::VectorXd>& x0, const SimulationOptions& options,
                 const Signals& signals, const TrajectoryView& out);
 
+/// Lets the fast path use the AVX2 kernel (the default, where the CPU has it) or not: a
+/// switch for the tests that compare the two paths bit for bit. Not for use while runs are
+/// in flight.
+void allow_avx2_kernel(bool allowed) noexcept;
 
 /// Standard normal number k of stream s under seed: a SplitMix64 hash of (seed, k, s) and
 /// the Box-Muller transform. Pure function; noexcept.

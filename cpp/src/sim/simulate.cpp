@@ -1,7 +1,9 @@
 #include "flexarm/sim/simulate.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -12,6 +14,7 @@
 #include "flexarm/sim/cvode_integrator.hpp"
 #include "flexarm/sim/rk4_stability.hpp"
 #include "flexarm/sim/step_map.hpp"
+#include "step_kernel.hpp"
 
 namespace flexarm {
 
@@ -210,11 +213,70 @@ Bad dispatch(const Loop& loop, Controller& active, const Eigen::Ref<const Eigen:
       active);
 }
 
+/// Whether the fast path may run on the AVX2 kernel (a test switch: both give the same bits).
+std::atomic<bool> avx2_kernel_allowed{true};
+
+#if FLEXARM_HAS_AVX2_KERNEL
+/// run_loop<N, false> on the AVX2 kernel (step_kernel.hpp): the same loop, sample for sample
+/// and bit for bit, with the state kept in registers between the stores of its rows.
+template <int N, class Law>
+FLEXARM_AVX2 Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& kernel, Law& law,
+                          const Eigen::Ref<const Eigen::VectorXd>& x0,
+                          const detail::TrajectoryView& out) {
+  using Kernel = detail::Avx2StepKernel<N>;
+  const ReadOut& ro = *loop.read_out;
+  const int i_theta = ro.hub_angle, i_rate = ro.hub_rate;
+  typename Kernel::State x = Kernel::load(x0.data());
+  runtime::Measurement y;
+  const bool full_state = law.needs().full_state;
+  if (full_state) y.n_states = N;
+  Eigen::Index written = loop.n_steps;
+  bool diverged = false;
+  for (Eigen::Index k = 0;; ++k) {
+    double* row = out.states + k * N;  // x_k, stored first: the sensors read it from there
+    Kernel::store(x, row);
+    y.y[static_cast<int>(Sensor::HubAngle)] = i_theta == 0 ? Kernel::first(x) : row[i_theta];
+    y.y[static_cast<int>(Sensor::HubRate)] = row[i_rate];
+    if (full_state) y.x = row;
+    if (k == 0) law.reset(y);
+    const double u = law.step(y, runtime::Reference{});
+    kernel.outputs(x, out.outputs + k * kNumOutputs);
+    out.control[k] = u;
+    if (k == loop.n_steps) {
+      diverged = !Kernel::within(x, loop.bound) || !std::isfinite(u);
+      break;
+    }
+    kernel.advance(x, u);
+    if (k % 64 == 0 && !Kernel::within(x, loop.bound)) {  // as in run_loop
+      written = k;
+      diverged = true;
+      break;
+    }
+  }
+  if (!diverged) return {};
+  return first_bad(out, N, written, loop.bound);
+}
+#endif
+
 /// The fast path: a linear plant on the precomputed RK4 step map x+ = P x + G u
-/// (docs/theory.md, Eq. (5.1)), N states fixed at compile time.
+/// (docs/theory.md, Eq. (5.1)), N states fixed at compile time; on the AVX2 kernel where the
+/// CPU has it.
 template <int N>
 Bad run_step_map(const Loop& loop, const StepMap& map, Controller& active,
                  const Eigen::Ref<const Eigen::VectorXd>& x0, const detail::TrajectoryView& out) {
+#if FLEXARM_HAS_AVX2_KERNEL
+  if constexpr (N != Eigen::Dynamic) {
+    if (detail::avx2_kernel_available() && avx2_kernel_allowed.load(std::memory_order_relaxed)) {
+      const detail::Avx2StepKernel<N> kernel(map.P, map.G, loop.read_out->outputs);
+      return std::visit(
+          [&](auto& law) {
+            auto&& runnable = sized<N>(law);
+            return run_avx2<N>(loop, kernel, runnable, x0, out);
+          },
+          active);
+    }
+  }
+#endif
   using Vector = Eigen::Matrix<double, N, 1>;
   const Eigen::Matrix<double, N, N> P = map.P;
   const Vector G = map.G;
@@ -331,6 +393,39 @@ Bad run_full(const Loop& loop, const Plant& plant, const SimulationOptions& opti
   return dispatch<Eigen::Dynamic, true>(loop, active, x0, advance, derivative, out);
 }
 
+/// The RK4 stability check and step map of a linear plant, remembered for the last plant
+/// this thread ran: sweeps and batches run one model many times, and the check's
+/// eigenvalues cost more than a short run's loop (docs/performance.md). The same inputs
+/// (compared bit for bit) give the same map, so the result does not depend on the memo.
+/// @throws InvalidArgument as require_rk4_stable() and rk4_step_map().
+StepMap checked_step_map(const LinearPlant& plant, const SimulationOptions& options,
+                         double period) {
+  struct Last {
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b;
+    double rate_hz = 0.0;
+    int substeps = 0;
+    StepMap map;
+  };
+  thread_local Last last;
+  auto same = [](const auto& a, const auto& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() &&
+           std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) ==
+               0;
+  };
+  if (last.substeps == options.substeps && last.rate_hz == options.rate_hz &&
+      same(last.A, plant.A) && same(last.b, plant.b)) {
+    return last.map;
+  }
+  require_rk4_stable(plant.A, options.rate_hz, options.substeps);
+  last.map = rk4_step_map(plant.A, plant.b, period / options.substeps, options.substeps);
+  last.A = plant.A;
+  last.b = plant.b;
+  last.rate_hz = options.rate_hz;
+  last.substeps = options.substeps;
+  return last.map;
+}
+
 /// The run's scale for the divergence bound: max(1, |x0|, |r|, |r'|) (SI units).
 double divergence_scale(const Eigen::Ref<const Eigen::VectorXd>& x0, const Signals& signals) {
   double scale = std::max(1.0, x0.cwiseAbs().maxCoeff());
@@ -350,6 +445,10 @@ Eigen::Index sample_count(const SimulationOptions& options) {
 }
 
 namespace detail {
+
+void allow_avx2_kernel(bool allowed) noexcept {
+  avx2_kernel_allowed.store(allowed, std::memory_order_relaxed);
+}
 
 RunEnd run_into(const Plant& plant, const Controller& controller,
                 const Eigen::Ref<const Eigen::VectorXd>& x0, const SimulationOptions& options,
@@ -388,10 +487,7 @@ RunEnd run_into(const Plant& plant, const Controller& controller,
   const auto* linear = std::get_if<LinearPlant>(&plant);
   std::optional<StepMap> map;
   if (options.integrator == Integrator::Rk4) {
-    if (linear != nullptr) {
-      require_rk4_stable(linear->A, options.rate_hz, options.substeps);
-      map = rk4_step_map(linear->A, linear->b, loop.period / options.substeps, options.substeps);
-    }
+    if (linear != nullptr) map = checked_step_map(*linear, options, loop.period);
   } else if (!has_cvode()) {
     CvodeStepper(plant, options.cvode);  // throws, saying how to build it
   }

@@ -1,0 +1,212 @@
+// The fast path's AVX2 kernel (cpp/src/sim/step_kernel.hpp) against Eigen's fixed-size
+// products, bit for bit, and simulate() with and without it; the fast path against the full
+// path; the memo of the step map.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "flexarm/core/error.hpp"
+#include "flexarm/sim/simulate.hpp"
+#include "sim/loop_internal.hpp"
+#include "sim/step_kernel.hpp"
+
+namespace {
+
+using flexarm::AmmModel;
+
+bool same_bits(const double* a, const double* b, Eigen::Index n) {
+  return std::memcmp(a, b, sizeof(double) * static_cast<std::size_t>(n)) == 0;
+}
+
+#if FLEXARM_HAS_AVX2_KERNEL
+// Entries of both signs, some exact zeros (the sign of a zero sum is where Eigen's GEMV
+// kernel and its coefficient-based product differ).
+double draw(std::mt19937_64& rng) {
+  const auto r = rng();
+  if (r % 5 == 0) return (r & 8) ? 0.0 : -0.0;
+  return static_cast<double>(static_cast<std::int64_t>(r >> 11) - (std::int64_t{1} << 52)) /
+         static_cast<double>(std::int64_t{1} << 52);
+}
+
+template <int N>
+void expect_kernel_is_eigen(std::mt19937_64& rng) {
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+  for (int trial = 0; trial < 50; ++trial) {
+    Matrix P;
+    Vector G, x;
+    Eigen::Matrix<double, 4, N> C;
+    for (int i = 0; i < P.size(); ++i) P.data()[i] = draw(rng);
+    for (int i = 0; i < N; ++i) G(i) = draw(rng), x(i) = draw(rng);
+    for (int i = 0; i < C.size(); ++i) C.data()[i] = draw(rng);
+    if (trial < 2) {  // every product a signed zero; with trial 1, -0 everywhere
+      x.setZero();
+      if (trial == 1) P = -P.cwiseAbs(), G = -G.cwiseAbs();
+    }
+    const double u = trial == 0 ? -0.0 : trial == 1 ? 0.0 : draw(rng);
+    // the fast path's Eigen expressions (simulate.cpp, run_loop and run_step_map)
+    Vector next, expected;
+    next.noalias() = P * x;
+    expected = next + G * u;
+    const Eigen::Matrix<double, 4, 1> expected_y = C * x;
+
+    const flexarm::detail::Avx2StepKernel<N> kernel(P, G, C);
+    auto state = kernel.load(x.data());
+    double y[4];
+    kernel.outputs(state, y);
+    kernel.advance(state, u);
+    Vector got;
+    kernel.store(state, got.data());
+    EXPECT_TRUE(same_bits(got.data(), expected.data(), N)) << "N = " << N << ", trial " << trial;
+    EXPECT_TRUE(same_bits(y, expected_y.data(), 4)) << "N = " << N << ", trial " << trial;
+    for (double bound : {0.5, 1.0, 2.0}) {
+      EXPECT_EQ(kernel.within(state, bound), expected.cwiseAbs().maxCoeff() <= bound);
+    }
+  }
+  Vector bad = Vector::Ones();
+  bad(N - 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(flexarm::detail::Avx2StepKernel<N>::within(
+      flexarm::detail::Avx2StepKernel<N>::load(bad.data()), 10.0));
+}
+#endif
+
+TEST(StepKernel, IsEigensFixedSizeArithmeticBitForBit) {
+#if FLEXARM_HAS_AVX2_KERNEL
+  if (!flexarm::detail::avx2_kernel_available()) GTEST_SKIP() << "the CPU has no AVX2";
+  std::mt19937_64 rng(17);
+  expect_kernel_is_eigen<4>(rng);
+  expect_kernel_is_eigen<6>(rng);
+  expect_kernel_is_eigen<8>(rng);
+  expect_kernel_is_eigen<10>(rng);
+  expect_kernel_is_eigen<12>(rng);
+  expect_kernel_is_eigen<14>(rng);
+  expect_kernel_is_eigen<16>(rng);
+  expect_kernel_is_eigen<18>(rng);
+  expect_kernel_is_eigen<20>(rng);
+  expect_kernel_is_eigen<22>(rng);
+#else
+  GTEST_SKIP() << "the AVX2 kernel is not compiled in this build (FMA, or not x86-64)";
+#endif
+}
+
+// Every kind of law on the fast path, at 1 to 10 modes.
+std::vector<flexarm::Controller> laws(int nx) {
+  return {flexarm::OpenLoop{},
+          flexarm::PdController(1.2, 0.8),
+          flexarm::DelayedFeedbackController(55.0, 5),
+          flexarm::DelayedFeedbackController(-20.0, 1),
+          flexarm::StateFeedbackController(Eigen::VectorXd::LinSpaced(nx, 0.1, 1.0)),
+          flexarm::PdSaturatedController(3.0, 0.5, 0.01),
+          flexarm::SumController(
+              {flexarm::PdController(1.2, 0.8), flexarm::DelayedFeedbackController(55.0, 5)})};
+}
+
+TEST(StepKernel, SimulateGivesTheSameBitsWithAndWithoutIt) {
+  if (!flexarm::detail::avx2_kernel_available()) GTEST_SKIP() << "no AVX2 kernel here";
+  for (int n_modes : {1, 2, 3, 4, 7, 10}) {
+    const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{n_modes});
+    const int nx = m.n_states();
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nx);
+    x0(1) = 1e-3;
+    x0(nx / 2 + 1) = -2e-5;
+    const int substeps = n_modes <= 2 ? 1 : 4;
+    for (const auto& law : laws(nx)) {
+      for (const Eigen::VectorXd& start : {x0, Eigen::VectorXd::Zero(nx).eval()}) {
+        const flexarm::SimulationOptions options{1000.0, 0.3, substeps};
+        flexarm::detail::allow_avx2_kernel(false);
+        const auto eigen = flexarm::simulate(m, law, start, options);
+        flexarm::detail::allow_avx2_kernel(true);
+        const auto avx2 = flexarm::simulate(m, law, start, options);
+        const std::string what =
+            std::string(flexarm::controller_name(law)) + ", n_modes = " + std::to_string(n_modes);
+        EXPECT_TRUE(same_bits(avx2.states.data(), eigen.states.data(), eigen.states.size()))
+            << what;
+        EXPECT_TRUE(same_bits(avx2.outputs.data(), eigen.outputs.data(), eigen.outputs.size()))
+            << what;
+        EXPECT_TRUE(same_bits(avx2.control.data(), eigen.control.data(), eigen.control.size()))
+            << what;
+      }
+    }
+  }
+}
+
+TEST(StepKernel, DivergenceIsFoundAtTheSameSampleWithAndWithoutIt) {
+  if (!flexarm::detail::avx2_kernel_available()) GTEST_SKIP() << "no AVX2 kernel here";
+  const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{2});
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(6);
+  x0(2) = 1e-3;
+  for (double factor : {0.0, 1e6}) {
+    flexarm::SimulationOptions options{1000.0, 5.0, 1};
+    options.divergence_factor = factor;
+    std::string messages[2];
+    for (int on = 0; on < 2; ++on) {
+      flexarm::detail::allow_avx2_kernel(on == 1);
+      try {
+        flexarm::simulate(m, flexarm::PdController(-2.2e4, 0.0), x0, options);
+      } catch (const flexarm::NumericalError& e) {
+        messages[on] = e.what();
+      }
+    }
+    flexarm::detail::allow_avx2_kernel(true);
+    EXPECT_FALSE(messages[0].empty());
+    EXPECT_EQ(messages[0], messages[1]);
+  }
+}
+
+TEST(StepKernel, FastPathAgreesWithTheFullPathToRounding) {
+  // Fitting the sensors explicitly sends the same loop down the full path (dynamic sizes,
+  // the measurement model): the two must agree to rounding.
+  for (int n_modes : {2, 5, 10}) {
+    const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{n_modes});
+    const int nx = m.n_states();
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nx);
+    x0(1) = 1e-3;
+    flexarm::Signals full;
+    full.sensors = flexarm::runtime::sensor_bit(flexarm::Sensor::HubAngle) |
+                   flexarm::runtime::sensor_bit(flexarm::Sensor::HubRate);
+    const flexarm::SimulationOptions options{1000.0, 0.5, n_modes <= 2 ? 1 : 4};
+    for (const auto& law : laws(nx)) {
+      const auto fast = flexarm::simulate(m, law, x0, options);
+      const auto slow = flexarm::simulate(m, law, x0, options, full);
+      ASSERT_EQ(slow.measurements.rows(), fast.states.rows());
+      const double scale = fast.states.cwiseAbs().maxCoeff();
+      EXPECT_LT((fast.states - slow.states).cwiseAbs().maxCoeff(), 1e-12 * scale)
+          << flexarm::controller_name(law) << ", n_modes = " << n_modes;
+      EXPECT_LT((fast.control - slow.control).cwiseAbs().maxCoeff(),
+                1e-12 * std::max(1e-300, fast.control.cwiseAbs().maxCoeff()))
+          << flexarm::controller_name(law) << ", n_modes = " << n_modes;
+    }
+  }
+}
+
+TEST(StepKernel, TheStepMapMemoDoesNotChangeAResult) {
+  // A run after runs of other plants and rates gives the bits of the same run on a fresh
+  // thread (whose memo is empty); a plant RK4 cannot step is refused after a stable one.
+  const AmmModel a(flexarm::BeamParameters{}, flexarm::AmmOptions{2});
+  flexarm::BeamParameters stiffer;
+  stiffer.youngs_modulus *= 1.5;
+  const AmmModel b(stiffer, flexarm::AmmOptions{2});
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(6);
+  x0(1) = 1e-3;
+  const flexarm::DelayedFeedbackController dfs(55.0, 5);
+  const flexarm::SimulationOptions options{1000.0, 0.5, 1};
+  flexarm::SimulationResult fresh;
+  std::thread([&] { fresh = flexarm::simulate(a, dfs, x0, options); }).join();
+  flexarm::simulate(b, dfs, x0, options);
+  flexarm::simulate(a, dfs, x0, {2000.0, 0.5, 1});
+  flexarm::simulate(a, dfs, x0, {1000.0, 0.5, 2});
+  const auto again = flexarm::simulate(a, dfs, x0, options);
+  EXPECT_TRUE(same_bits(again.states.data(), fresh.states.data(), fresh.states.size()));
+  const auto b_again = flexarm::simulate(b, dfs, x0, options);
+  EXPECT_FALSE(same_bits(b_again.states.data(), fresh.states.data(), fresh.states.size()));
+  const AmmModel ten(flexarm::BeamParameters{}, flexarm::AmmOptions{10});
+  Eigen::VectorXd x10 = Eigen::VectorXd::Zero(ten.n_states());
+  flexarm::simulate(ten, dfs, x10, {1000.0, 0.1, 2});  // stable with 2 substeps
+  EXPECT_THROW(flexarm::simulate(ten, dfs, x10, {1000.0, 0.1, 1}), flexarm::InvalidArgument);
+}
+
+}  // namespace
