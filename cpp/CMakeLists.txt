@@ -31,6 +31,7 @@ add_library(flexarm_core STATIC
   src/analysis/quasi_polynomial.cpp
   src/analysis/delay_stability.cpp
   src/analysis/sampled_delay_loop.cpp
+  src/analysis/sampled_boundary.cpp
   src/analysis/stability_chart.cpp
   src/shaping/input_shaper.cpp
 )

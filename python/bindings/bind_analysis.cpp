@@ -8,8 +8,10 @@
 #include "bindings.hpp"
 #include "flexarm/analysis/delay_stability.hpp"
 #include "flexarm/analysis/quasi_polynomial.hpp"
+#include "flexarm/analysis/sampled_boundary.hpp"
 #include "flexarm/analysis/sampled_delay_loop.hpp"
 #include "flexarm/analysis/stability_chart.hpp"
+#include "flexarm/core/error.hpp"
 #include "flexarm/model/amm_model.hpp"
 
 namespace py = pybind11;
@@ -391,24 +393,64 @@ SampledLoopResult
       .def_readonly("tau", &CriticalPoint::tau, "s")
       .def_readonly("omega", &CriticalPoint::omega, "rad/s")
       .def_readonly("direction", &CriticalPoint::direction);
+  py::class_<SampledGainBoundary>(
+      m, "SampledGainBoundary",
+      "The sampled loop's exact stability boundary in the gain at one delay of d samples.")
+      .def_readonly("delay_samples", &SampledGainBoundary::delay_samples)
+      .def_readonly("crossing_gains", &SampledGainBoundary::crossing_gains,
+                    "gains at which a root is on the unit circle (sorted, 0 included)")
+      .def_readonly("crossing_omegas", &SampledGainBoundary::crossing_omegas,
+                    "rad/sample in [0, pi], one per crossing gain")
+      .def_readonly("edges", &SampledGainBoundary::edges, "interval i is (edges[i], edges[i + 1])")
+      .def_readonly("stable", &SampledGainBoundary::stable, "per interval")
+      .def_readonly("radius", &SampledGainBoundary::radius,
+                    "spectral radius at each interval's middle")
+      .def("stable_at", &SampledGainBoundary::stable_at, py::arg("k"),
+           "Whether the loop is stable at gain k (on a crossing: the interval above).");
+  m.def(
+      "sampled_gain_boundary",
+      [](const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+         const Eigen::Ref<const Eigen::VectorXd>& f1, const Eigen::Ref<const Eigen::VectorXd>& h1,
+         double rate_hz, int delay_samples, double k_lo, double k_hi) {
+        detail::require_positive("rate_hz", rate_hz);
+        py::gil_scoped_release release;
+        const ZohDiscretization zoh = zoh_discretize(A, b, 1.0 / rate_hz);
+        return sampled_gain_boundary(A, b, f1, h1, zoh, delay_samples, k_lo, k_hi);
+      },
+      py::arg("A"), py::arg("b"), py::arg("f1"), py::arg("h1"), py::arg("rate_hz"),
+      py::arg("delay_samples"), py::arg("k_lo"), py::arg("k_hi"), R"doc(
+The exact stability boundary in the gain of the sampled loop family {A, b, k f1, k h1} at a
+delay of d samples, for gains in [k_lo, k_hi]: the gains at which a root of 1 + k G_d(z)
+crosses the unit circle, and each interval between them classified by one spectral radius.
+
+Returns
+-------
+SampledGainBoundary
+)doc");
   py::class_<StabilityChart>(m, "StabilityChart", "Stability chart over gains x delays.")
       .def_readonly("gains", &StabilityChart::gains)
       .def_readonly("delays", &StabilityChart::delays)
       .def_readonly("spectral_abscissa", &StabilityChart::spectral_abscissa)
       .def_readonly("spectral_radius", &StabilityChart::spectral_radius)
       .def_readonly("delay_samples", &StabilityChart::delay_samples)
+      .def_readonly("sampled_stable", &StabilityChart::sampled_stable)
+      .def_readonly("sampled_boundaries", &StabilityChart::sampled_boundaries)
       .def_readonly("critical", &StabilityChart::critical);
   m.def(
       "stability_chart",
       [](const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
          const Eigen::Ref<const Eigen::VectorXd>& f1, const Eigen::Ref<const Eigen::VectorXd>& h1,
          const Eigen::Ref<const Eigen::VectorXd>& gains,
-         const Eigen::Ref<const Eigen::VectorXd>& delays, double rate_hz, bool sampled, int nodes) {
+         const Eigen::Ref<const Eigen::VectorXd>& delays, double rate_hz, bool sampled, int nodes,
+         bool continuous) {
         py::gil_scoped_release release;
-        return stability_chart(A, b, f1, h1, gains, delays, ChartOptions{rate_hz, sampled, nodes});
+        ChartOptions options{rate_hz, sampled, nodes};
+        options.continuous = continuous;
+        return stability_chart(A, b, f1, h1, gains, delays, options);
       },
       py::arg("A"), py::arg("b"), py::arg("f1"), py::arg("h1"), py::arg("gains"), py::arg("delays"),
-      py::arg("rate_hz") = 1000.0, py::arg("sampled") = true, py::arg("nodes") = 0, R"doc(
+      py::arg("rate_hz") = 1000.0, py::arg("sampled") = true, py::arg("nodes") = 0,
+      py::arg("continuous") = true, R"doc(
 Stability chart of the loop family {A, b, k f1, k h1} over gains x delays.
 
 Parameters
@@ -422,9 +464,12 @@ delays : ndarray
 rate_hz : float
     Sampling rate of the sampled loop, Hz.
 sampled : bool
-    Also compute the sampled loop's spectral radius.
+    Also compute the sampled loop: its exact gain boundary per delay (sampled_stable,
+    sampled_boundaries) and, with continuous, its spectral radius at every point.
 nodes : int
     Chebyshev nodes (0: automatic).
+continuous : bool
+    Compute the continuous loop; false with sampled: the sampled-only chart.
 
 Returns
 -------

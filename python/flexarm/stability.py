@@ -237,6 +237,8 @@ class StabilityChart:
     rate_hz : float
     sampled : bool
         Whether the sampled loop was computed.
+    continuous : bool
+        Whether the continuous loop (and the sampled radius per point) was computed.
     """
 
     result: Any = field(repr=False)
@@ -244,18 +246,39 @@ class StabilityChart:
     delays_s: np.ndarray
     rate_hz: float
     sampled: bool
+    continuous: bool = True
 
     @cached_property
-    def spectral_abscissa(self) -> np.ndarray:
-        """(G, T): of the continuous loop without the persistent s = 0, 1/s (< 0: stable)."""
+    def spectral_abscissa(self) -> np.ndarray | None:
+        """(G, T): of the continuous loop without the persistent s = 0, 1/s (< 0: stable);
+        None for a sampled-only chart."""
+        if not self.continuous:
+            return None
         return np.asarray(self.result.spectral_abscissa, dtype=float).copy()
 
     @cached_property
     def spectral_radius(self) -> np.ndarray | None:
-        """(G, T): of the sampled loop without the persistent z = 1 (< 1: stable)."""
-        if not self.sampled:
+        """(G, T): of the sampled loop without the persistent z = 1 (< 1: stable); None unless
+        both loops were computed."""
+        if not (self.sampled and self.continuous):
             return None
         return np.asarray(self.result.spectral_radius, dtype=float).copy()
+
+    @cached_property
+    def sampled_stable(self) -> np.ndarray | None:
+        """(G, T) bool: the sampled loop is stable, by its exact gain boundary at each delay."""
+        if not self.sampled:
+            return None
+        return np.asarray(self.result.sampled_stable).astype(bool)
+
+    @cached_property
+    def sampled_boundaries(self) -> tuple[Any, ...] | None:
+        """``_core.SampledGainBoundary`` per delay column: ``crossing_gains`` (N m/rad, at
+        which a root crosses the unit circle, 0 included), ``crossing_omegas`` (rad/sample),
+        ``edges`` and ``stable`` (the intervals of the chart's gain range and their verdict)."""
+        if not self.sampled:
+            return None
+        return tuple(self.result.sampled_boundaries)
 
     @cached_property
     def delay_samples(self) -> np.ndarray | None:
@@ -472,6 +495,7 @@ def stability_chart(
     rate_hz: float = 1000.0,
     sampled: bool = True,
     nodes: int = 0,
+    continuous: bool = True,
 ) -> StabilityChart:
     """Stability chart of the model's DFS loop over a grid of gains and delays.
 
@@ -485,9 +509,15 @@ def stability_chart(
     rate_hz : float
         Sampling rate of the sampled loop, Hz; the sampled loop uses d = max(1, round(tau fs)).
     sampled : bool
-        Also compute the sampled loop's spectral radius.
+        Also compute the sampled loop: its exact stability boundary in the gain at each delay
+        (``sampled_stable``, ``sampled_boundaries``) and, with ``continuous``, its spectral
+        radius at every point.
     nodes : int
         Chebyshev collocation nodes (0: automatic).
+    continuous : bool
+        Compute the continuous loop (spectral abscissa, critical delays). ``False`` with
+        ``sampled``: the sampled-only chart, from the exact boundary alone (no eigenvalue
+        problem per point; docs/delay-stability.md, Sec. 5).
 
     Returns
     -------
@@ -496,7 +526,8 @@ def stability_chart(
     Raises
     ------
     InvalidParameterError
-        For an empty grid, a zero or non-finite gain, a negative delay.
+        For an empty grid, a zero or non-finite gain, a negative delay, or neither
+        ``continuous`` nor ``sampled``.
     """
     if not isinstance(model, _core.AmmModel):
         raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
@@ -517,8 +548,11 @@ def stability_chart(
         rate_hz=fs,
         sampled=bool(sampled),
         nodes=_nodes(nodes),
+        continuous=bool(continuous),
     )
-    return StabilityChart(r, gains=k, delays_s=t, rate_hz=fs, sampled=bool(sampled))
+    return StabilityChart(
+        r, gains=k, delays_s=t, rate_hz=fs, sampled=bool(sampled), continuous=bool(continuous)
+    )
 
 
 def roots_versus_delay(

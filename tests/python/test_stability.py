@@ -219,6 +219,76 @@ def test_chart_is_consistent_with_the_point_analyses() -> None:
     roots_figure(t, roots, critical_delays=(0.0074,))
 
 
+def lifted_radius(Phi: np.ndarray, Gam: np.ndarray, k: float, d: int) -> float:
+    """Spectral radius of the DFS loop sampled with a delay of d samples, without the
+    persistent z = 1: numpy's eigenvalues of the lifted matrix, built here."""
+    n = Phi.shape[0]
+    c = np.zeros(n)
+    c[0] = 1.0
+    L = np.zeros((n + d, n + d))
+    L[:n, :n] = Phi - k * np.outer(Gam, c)
+    L[:n, n + d - 1] = -Gam  # u_k = -k theta_k - w_{k-d}, w_j = -k theta_j
+    L[n, :n] = -k * c
+    L[n + np.arange(1, d), n + np.arange(d - 1)] = 1.0
+    z = np.linalg.eigvals(L)
+    return float(np.max(np.abs(np.delete(z, np.argmin(np.abs(z - 1.0))))))
+
+
+@pytest.mark.parametrize("n_modes", [2, 4])
+def test_sampled_only_chart_agrees_with_the_lifted_eigenvalues(n_modes: int) -> None:
+    # The exact boundary (crossings of the unit circle, one radius per gain interval) against
+    # an eigenvalue problem at every grid point; points within 1e-6 of |z| = 1 are left out.
+    m = model(n_modes)
+    gains = np.concatenate([np.linspace(-40.0, -1.0, 9), np.linspace(2.0, 400.0, 31)])
+    delays = np.linspace(0.0005, 0.03, 13)
+    chart = flexarm.stability_chart(m, gains, delays, continuous=False)
+    assert chart.spectral_abscissa is None and chart.spectral_radius is None
+    assert chart.sampled_stable is not None and chart.sampled_boundaries is not None
+    n = m.n_states
+    E = sl.expm(np.block([[m.A, m.B[:, :1]], [np.zeros((1, n + 1))]]) / 1000.0)
+    Phi, Gam = E[:n, :n], E[:n, n]
+    checked = 0
+    for j, tau in enumerate(delays):
+        d = max(1, round(tau * 1000.0))
+        for i, k in enumerate(gains):
+            rho = lifted_radius(Phi, Gam, float(k), d)
+            if abs(rho - 1.0) > 1e-6:
+                assert chart.sampled_stable[i, j] == (rho < 1.0), (k, d, rho)
+                checked += 1
+        # at each crossing gain a root is on the unit circle
+        for g in chart.sampled_boundaries[j].crossing_gains:
+            if 1.0 <= abs(g) <= 1e4:
+                assert lifted_radius(Phi, Gam, g, d) >= 1.0 - 1e-7
+    assert checked > 0.95 * gains.size * delays.size
+    assert 0 < chart.sampled_stable.sum() < chart.sampled_stable.size
+    # the full chart's per-point radius gives the same verdicts
+    full = flexarm.stability_chart(m, gains[::4], delays[::3])
+    assert full.spectral_radius is not None and full.sampled_stable is not None
+    rho = full.spectral_radius
+    away = np.abs(rho - 1.0) > 1e-6
+    np.testing.assert_array_equal(full.sampled_stable[away], (rho < 1.0)[away])
+
+
+def test_sampled_gain_boundary_is_where_the_radius_is_one() -> None:
+    m = model(2)
+    c = np.zeros(m.n_states)
+    c[0] = 1.0
+    b = _core.sampled_gain_boundary(m.A, m.B[:, 0], c, -c, 1000.0, 5, 1.0, 500.0)
+    inside = [g for g in b.edges[1:-1]]
+    assert inside, "the paper's loop at 5 samples changes stability between 1 and 500 N m/rad"
+    n = m.n_states
+    E = sl.expm(np.block([[m.A, m.B[:, :1]], [np.zeros((1, n + 1))]]) / 1000.0)
+    Phi, Gam = E[:n, :n], E[:n, n]
+    for g in inside:
+        assert abs(lifted_radius(Phi, Gam, g, 5) - 1.0) < 1e-7
+    with pytest.raises(ValueError, match="k_lo < k_hi"):
+        _core.sampled_gain_boundary(m.A, m.B[:, 0], c, -c, 1000.0, 5, 5.0, 1.0)
+    with pytest.raises(ValueError, match="d"):
+        _core.sampled_gain_boundary(m.A, m.B[:, 0], c, -c, 1000.0, 0, 1.0, 5.0)
+    with pytest.raises(flexarm.InvalidParameterError, match="neither"):
+        flexarm.stability_chart(m, [10.0], [0.005], sampled=False, continuous=False)
+
+
 def test_bad_input_is_refused() -> None:
     m = model(2)
     with pytest.raises(flexarm.InvalidParameterError, match="tau"):

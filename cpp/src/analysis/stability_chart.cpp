@@ -19,6 +19,67 @@
 
 namespace flexarm {
 
+namespace {
+
+/// f(0), ..., f(count - 1) on all cores; the first exception is rethrown.
+template <class F>
+void parallel_for(Eigen::Index count, F&& f) {
+  std::atomic<Eigen::Index> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&]() {
+    for (Eigen::Index i = next++; i < count; i = next++) {
+      try {
+        f(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  const auto threads =
+      std::min<Eigen::Index>(count, std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (Eigen::Index t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& thread : pool) thread.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+/// sampled_stable and sampled_boundaries from the exact gain boundary of each distinct d.
+void sampled_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                   const Eigen::Ref<const Eigen::VectorXd>& b,
+                   const Eigen::Ref<const Eigen::VectorXd>& f1,
+                   const Eigen::Ref<const Eigen::VectorXd>& h1, const ZohDiscretization& zoh,
+                   StabilityChart& chart) {
+  std::vector<int> ds(chart.delay_samples.data(),
+                      chart.delay_samples.data() + chart.delay_samples.size());
+  std::sort(ds.begin(), ds.end());
+  ds.erase(std::unique(ds.begin(), ds.end()), ds.end());
+  double k_lo = chart.gains.minCoeff(), k_hi = chart.gains.maxCoeff();
+  if (k_lo == k_hi) {  // one gain: an interval around it
+    k_lo -= 0.25 * std::abs(k_lo);
+    k_hi += 0.25 * std::abs(k_hi);
+  }
+  const detail::SampledResponse response(A, b, f1, h1, zoh, ds.back());
+  std::vector<SampledGainBoundary> by_d(ds.size());
+  parallel_for(static_cast<Eigen::Index>(ds.size()), [&](Eigen::Index i) {
+    by_d[static_cast<std::size_t>(i)] =
+        response.boundary(ds[static_cast<std::size_t>(i)], k_lo, k_hi);
+  });
+  chart.sampled_stable.resize(chart.gains.size(), chart.delays.size());
+  for (Eigen::Index j = 0; j < chart.delays.size(); ++j) {
+    const auto at = std::lower_bound(ds.begin(), ds.end(), chart.delay_samples(j)) - ds.begin();
+    const SampledGainBoundary& boundary = by_d[static_cast<std::size_t>(at)];
+    chart.sampled_boundaries.push_back(boundary);
+    for (Eigen::Index i = 0; i < chart.gains.size(); ++i) {
+      chart.sampled_stable(i, j) = boundary.stable_at(chart.gains(i)) ? 1 : 0;
+    }
+  }
+}
+
+}  // namespace
+
 StabilityChart stability_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                const Eigen::Ref<const Eigen::VectorXd>& b,
                                const Eigen::Ref<const Eigen::VectorXd>& f1,
@@ -40,8 +101,13 @@ StabilityChart stability_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
   detail::require_positive("rate_hz", options.rate_hz);
   limits::check_nodes(options.nodes);
+  if (!options.continuous && !options.sampled) {
+    throw InvalidArgument(
+        "the chart needs the continuous loop, the sampled loop or both; "
+        "got neither (continuous = false, sampled = false)");
+  }
   const double points = static_cast<double>(gains.size()) * static_cast<double>(delays.size());
-  if (points > limits::kMaxChartPoints) {
+  if (options.continuous && points > limits::kMaxChartPoints) {
     throw InvalidArgument("the chart grid of " + std::to_string(gains.size()) + " gains x " +
                           std::to_string(delays.size()) + " delays = " +
                           std::to_string(static_cast<long long>(points)) +
@@ -58,18 +124,21 @@ StabilityChart stability_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
   StabilityChart chart;
   chart.gains = gains;
   chart.delays = delays;
-  chart.spectral_abscissa.resize(gains.size(), delays.size());
   const double tau_max = delays.maxCoeff();
   ZohDiscretization zoh;
   if (options.sampled) {
     zoh = zoh_discretize(A, b, 1.0 / options.rate_hz);
-    chart.spectral_radius.resize(gains.size(), delays.size());
     chart.delay_samples.resize(delays.size());
     for (Eigen::Index j = 0; j < delays.size(); ++j) {
       chart.delay_samples(j) =
           std::max(1, static_cast<int>(std::lround(delays(j) * options.rate_hz)));
     }
   }
+  if (options.sampled) sampled_chart(A, b, f1, h1, zoh, chart);
+  if (!options.continuous) return chart;
+
+  chart.spectral_abscissa.resize(gains.size(), delays.size());
+  if (options.sampled) chart.spectral_radius.resize(gains.size(), delays.size());
   RootOptions ro;
   ro.count = 3;
   // Each gain is one row, independent of the others: rows run on all cores (docs/performance.md).
@@ -110,26 +179,7 @@ StabilityChart stability_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
       }
     }
   };
-  std::atomic<Eigen::Index> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&]() {
-    for (Eigen::Index i = next++; i < gains.size(); i = next++) {
-      try {
-        row(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  };
-  const auto threads = std::min<Eigen::Index>(
-      gains.size(), std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (Eigen::Index t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
+  parallel_for(gains.size(), row);
   for (const auto& points : critical) {
     chart.critical.insert(chart.critical.end(), points.begin(), points.end());
   }

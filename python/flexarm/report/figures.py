@@ -9,6 +9,7 @@ from matplotlib.figure import Figure
 
 from flexarm import controllers
 from flexarm.analysis.psd import Spectrum
+from flexarm.exceptions import InvalidParameterError
 from flexarm.simulation import Trajectory
 from flexarm.stability import StabilityChart
 
@@ -172,6 +173,8 @@ def chart_figure(
     axes = fig.subplots(1, panels, squeeze=False)[0]
     tau_ms = chart.delays_s * 1e3
     a = chart.spectral_abscissa
+    if a is None:
+        raise InvalidParameterError("the chart figure needs the continuous loop (continuous=True)")
     finite = a[np.isfinite(a)]
     lo = min(float(finite.min()), -1e-9) if finite.size else -1.0
     hi = max(float(finite.max()), 1e-9) if finite.size else 1.0

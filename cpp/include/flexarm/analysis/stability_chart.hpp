@@ -6,13 +6,18 @@
 #include <vector>
 
 #include "flexarm/analysis/quasi_polynomial.hpp"
+#include "flexarm/analysis/sampled_boundary.hpp"
 
 namespace flexarm {
 
 struct ChartOptions {
   double rate_hz = 1000.0;  ///< fs of the sampled loop, Hz
-  bool sampled = true;      ///< also compute the sampled loop's spectral radius
-  int nodes = 0;            ///< Chebyshev nodes (0: automatic, as in RootOptions)
+  bool sampled = true;      ///< also compute the sampled loop
+  /// Compute the continuous loop (and, with sampled, the sampled spectral radius at every
+  /// point). false with sampled true: the sampled-only chart, from the exact gain boundary
+  /// at each delay (sampled_boundary.hpp) without an eigenvalue problem per point.
+  bool continuous = true;
+  int nodes = 0;  ///< Chebyshev nodes (0: automatic, as in RootOptions)
 };
 
 /// A point of a critical-delay curve.
@@ -32,17 +37,24 @@ struct StabilityChart {
   /// Spectral radius of the sampled loop without the persistent z = 1, gains x delays
   /// (< 1: stable); empty if not requested.
   Eigen::MatrixXd spectral_radius;
-  /// d = max(1, round(tau fs)) used for each delay column of spectral_radius.
+  /// d = max(1, round(tau fs)) used for each delay column of the sampled loop.
   Eigen::VectorXi delay_samples;
+  /// 1 where the sampled loop is stable by its exact gain boundary, else 0, gains x delays;
+  /// empty if not requested.
+  Eigen::MatrixXi sampled_stable;
+  /// The exact gain boundary of the sampled loop for each delay column, over the chart's
+  /// gains (equal d share one).
+  std::vector<SampledGainBoundary> sampled_boundaries;
   /// Critical delays tau_k(gain) in [0, max delay] for every gain (paper Eq. (15)).
   std::vector<CriticalPoint> critical;
 };
 
 /// The chart of the family loop(k) = {A, b, k f1, k h1}: for DFS on the model,
 /// f1 = e_theta, h1 = -e_theta. The continuous loop at each point by rightmost_roots
-/// (collocation + Newton on the rightmost roots), the sampled one by sampled_spectral_radius.
+/// (collocation + Newton on the rightmost roots), the sampled one by sampled_spectral_radius
+/// and, always when sampled, by its exact gain boundary per delay.
 /// @throws InvalidArgument for an empty or non-finite grid, a delay < 0, a gain k with
-/// k h1 = 0, an invalid family, or a bad option.
+/// k h1 = 0, an invalid family, or a bad option (neither continuous nor sampled).
 StabilityChart stability_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                const Eigen::Ref<const Eigen::VectorXd>& b,
                                const Eigen::Ref<const Eigen::VectorXd>& f1,
