@@ -44,6 +44,7 @@ from flexarm.stability import (
     StabilityChart,
     delay_stability,
     quasipolynomial_stability,
+    sampled_gain_boundary,
     stability_chart,
 )
 
@@ -86,6 +87,7 @@ __all__ = [
     "quasipolynomial_stability",
     "reference",
     "rk4_stability",
+    "sampled_gain_boundary",
     "shaper",
     "stability_chart",
 ]

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
+__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledGainBoundary', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'sampled_gain_boundary', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
 class BeamParameters:
     """
     Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
@@ -1034,6 +1034,48 @@ class StabilityChart:
     @property
     def spectral_radius(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+    @property
+    def sampled_stable(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, n]"]:
+        ...
+    @property
+    def sampled_boundaries(self) -> list[SampledGainBoundary]:
+        ...
+class SampledGainBoundary:
+    """
+    The sampled loop's exact stability boundary in the gain at one delay of d samples.
+    """
+    def stable_at(self, k: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        Whether the loop is stable at gain k (on a crossing: the interval above).
+        """
+    @property
+    def crossing_gains(self) -> list[float]:
+        """
+        gains at which a root is on the unit circle (sorted, 0 included)
+        """
+    @property
+    def crossing_omegas(self) -> list[float]:
+        """
+        rad/sample in [0, pi], one per crossing gain
+        """
+    @property
+    def delay_samples(self) -> int:
+        ...
+    @property
+    def edges(self) -> list[float]:
+        """
+        interval i is (edges[i], edges[i + 1])
+        """
+    @property
+    def radius(self) -> list[float]:
+        """
+        spectral radius at each interval's middle
+        """
+    @property
+    def stable(self) -> list[bool]:
+        """
+        per interval
+        """
 class DigitalShaper:
     """
     A shaper at a control rate: the shaped reference is y_k = sum_j w_j r_(k-j) (docs/shaping.md,
@@ -1649,7 +1691,7 @@ def solve_dare(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"
     Stabilising solution of the DARE by the ordered Schur method on the Cayley-transformed
     symplectic pencil (docs/lqr.md, Sec. 10).
     """
-def stability_chart(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], f1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], h1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], gains: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], delays: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, sampled: bool = True, nodes: typing.SupportsInt | typing.SupportsIndex = 0) -> StabilityChart:
+def stability_chart(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], f1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], h1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], gains: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], delays: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, sampled: bool = True, nodes: typing.SupportsInt | typing.SupportsIndex = 0, continuous: bool = True) -> StabilityChart:
     """
     Stability chart of the loop family {A, b, k f1, k h1} over gains x delays.
     
@@ -1664,13 +1706,26 @@ def stability_chart(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m
     rate_hz : float
         Sampling rate of the sampled loop, Hz.
     sampled : bool
-        Also compute the sampled loop's spectral radius.
+        Also compute the sampled loop: its exact gain boundary per delay (sampled_stable,
+        sampled_boundaries) and, with continuous, its spectral radius at every point.
     nodes : int
         Chebyshev nodes (0: automatic).
+    continuous : bool
+        Compute the continuous loop; false with sampled: the sampled-only chart.
     
     Returns
     -------
     StabilityChart
+    """
+def sampled_gain_boundary(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], f1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], h1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex, delay_samples: typing.SupportsInt | typing.SupportsIndex, k_lo: typing.SupportsFloat | typing.SupportsIndex, k_hi: typing.SupportsFloat | typing.SupportsIndex) -> SampledGainBoundary:
+    """
+    The exact stability boundary in the gain of the sampled loop family {A, b, k f1, k h1} at a
+    delay of d samples, for gains in [k_lo, k_hi]: the gains at which a root of 1 + k G_d(z)
+    crosses the unit circle, and each interval between them classified by one spectral radius.
+    
+    Returns
+    -------
+    SampledGainBoundary
     """
 def zoh_discretize(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], period: typing.SupportsFloat | typing.SupportsIndex) -> ZohDiscretization:
     """

@@ -40,6 +40,7 @@ __all__ = [
     "delay_stability",
     "quasipolynomial_stability",
     "roots_versus_delay",
+    "sampled_gain_boundary",
     "stability_chart",
 ]
 
@@ -553,6 +554,49 @@ def stability_chart(
     return StabilityChart(
         r, gains=k, delays_s=t, rate_hz=fs, sampled=bool(sampled), continuous=bool(continuous)
     )
+
+
+def sampled_gain_boundary(
+    model: Any, tau: float, *, rate_hz: float = 1000.0, k_lo: float = 0.0, k_hi: float
+) -> Any:
+    """The exact stability boundary in the gain of the model's sampled DFS loop at one delay.
+
+    The gains at which a root of 1 + k G_d(z) crosses the unit circle (d = max(1, round(tau
+    rate_hz)) samples, exact zero-order hold), and each interval between them in
+    [k_lo, k_hi] classified by one spectral radius (docs/delay-stability.md, Sec. 5).
+
+    Parameters
+    ----------
+    model : AmmModel
+    tau : float
+        Delay, s, >= 0.
+    rate_hz : float
+        Sampling rate, Hz.
+    k_lo, k_hi : float
+        Gain range, N m/rad, k_lo < k_hi.
+
+    Returns
+    -------
+    _core.SampledGainBoundary
+        ``crossing_gains`` (N m/rad, sorted, 0 included), ``crossing_omegas`` (rad/sample),
+        ``edges`` and ``stable`` (interval i is (edges[i], edges[i + 1])), ``radius`` and
+        ``stable_at(k)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a model that is not an AmmModel, a negative delay, a bad rate or gain range.
+    """
+    if not isinstance(model, _core.AmmModel):
+        raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
+    fs = float(check_number("rate_hz", rate_hz, lo=0.0, lo_open=True))
+    d = max(1, round(_delay(tau) * fs))
+    lo, hi = _real("k_lo", k_lo), _real("k_hi", k_hi)
+    if not lo < hi:
+        raise InvalidParameterError(f"k_lo must be < k_hi, got k_lo = {lo:g}, k_hi = {hi:g}")
+    c = np.zeros(model.n_states)
+    c[0] = 1.0
+    return _core.sampled_gain_boundary(model.A, model.B[:, 0], c, -c, fs, d, lo, hi)
 
 
 def roots_versus_delay(

@@ -332,6 +332,21 @@ def test_command_line_prints_the_tables_and_json(capsys: pytest.CaptureFixture[s
     assert "tau" in err and "Traceback" not in err
 
 
+def test_command_line_sampled_only(capsys: pytest.CaptureFixture[str]) -> None:
+    # the sampled loop's verdict at k agrees with its spectral radius from the full analysis
+    assert main(["stability", "--k", "55", "--tau", "0.005", "--sampled-only", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    full = flexarm.delay_stability(load_scenario().model, k=55.0, tau=0.005)
+    assert full.sampled is not None
+    assert d["delay_samples"] == 5 and d["stable_at_k"] == bool(full.sampled.stable)
+    assert any(lo < 55.0 < hi for lo, hi in d["stable_intervals"]) == d["stable_at_k"]
+    assert main(["stability", "--sampled-only", "--k-max", "300"]) == 0
+    text = capsys.readouterr().out
+    assert "crossing gains" in text and "stable for k in" in text
+    assert main(["stability", "--sampled-only", "--k-max", "-1"]) == 2
+    assert "--k-max" in capsys.readouterr().err
+
+
 def test_zero_delay_is_the_open_loop_and_marginal() -> None:
     # at tau = 0 the DFS law is u = 0: the double pole of the free hub, not a stable loop
     r = flexarm.delay_stability(model(2), k=K, tau=0.0)

@@ -7,7 +7,8 @@ import math
 from typing import Any
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
-from flexarm.stability import DelayStability, delay_stability
+from flexarm.exceptions import InvalidParameterError
+from flexarm.stability import DelayStability, delay_stability, sampled_gain_boundary
 
 HELP = (
     "DFS stability against the delay: crossing frequencies, critical delays, stable "
@@ -35,6 +36,18 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--roots", type=int, default=6, metavar="N", help="rightmost roots shown")
     parser.add_argument("--no-sampled", action="store_true", help="skip the sampled-loop analysis")
+    parser.add_argument(
+        "--sampled-only",
+        action="store_true",
+        help="only the sampled loop: its exact stable gain intervals at the delay (crossings of "
+        "the unit circle) and its verdict at k, without the continuous analysis",
+    )
+    parser.add_argument(
+        "--k-max",
+        type=float,
+        metavar="K",
+        help="with --sampled-only: gains from 0 to this, N m/rad (default 10 |k|)",
+    )
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
@@ -152,12 +165,53 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
         )
 
 
+def _sampled_only(args: argparse.Namespace, model: Any, k: float, tau: float, fs: float) -> int:
+    if args.no_sampled:
+        raise InvalidParameterError("--sampled-only and --no-sampled exclude each other")
+    k_max = 10.0 * abs(k) if args.k_max is None else args.k_max
+    if not (math.isfinite(k_max) and k_max > 0.0):
+        raise InvalidParameterError(f"--k-max must be finite and > 0, got {k_max:g}")
+    b = sampled_gain_boundary(model, tau, rate_hz=fs, k_lo=0.0, k_hi=k_max)
+    stable = [
+        (lo, hi) for lo, hi, ok in zip(b.edges[:-1], b.edges[1:], b.stable, strict=True) if ok
+    ]
+    at_k = bool(b.stable_at(k)) if 0.0 <= k <= k_max else None
+    if args.json:
+        emit_json(
+            {
+                "delay_samples": b.delay_samples,
+                "rate_hz": fs,
+                "k": k,
+                "k_max": k_max,
+                "crossing_gains": [g for g in b.crossing_gains if 0.0 < g <= k_max],
+                "stable_intervals": stable,
+                "stable_at_k": at_k,
+                "n_modes": model.n_modes,
+            }
+        )
+        return 0
+    print(
+        f"sampled DFS loop, zero-order hold at {fs:g} Hz, delay {b.delay_samples} samples "
+        f"(tau = {_ms(tau)} ms), {model.n_modes} modes: exact gain boundary on (0, {k_max:g}] "
+        "N m/rad (a root on the unit circle at each crossing gain)"
+    )
+    inside = [f"{g:.6g}" for g in b.crossing_gains if 0.0 < g <= k_max]
+    print(f"  crossing gains: {', '.join(inside) if inside else 'none'}")
+    shown = ", ".join(f"({lo:.6g}, {hi:.6g})" for lo, hi in stable)
+    print(f"  stable for k in: {shown if shown else 'no gain of the range'}")
+    if at_k is not None:
+        print(f"  at k = {k:g}: {'stable' if at_k else 'UNSTABLE'}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args, **{"simulation.rate_hz": args.rate})
     dfs = scenario.section("controllers")["dfs"]
     k = dfs["k"] if args.k is None else args.k
     tau = dfs["tau_s"] if args.tau is None else args.tau
     model = scenario.model
+    if args.sampled_only:
+        return _sampled_only(args, model, k, tau, scenario.rate_hz)
     r = delay_stability(
         model,
         k=k,
