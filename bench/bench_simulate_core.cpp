@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "flexarm/flexarm.hpp"
+#include "flexarm/sim/batch.hpp"
 
 namespace {
 
@@ -57,12 +58,14 @@ double measured_fma_rate() {
   Eigen::Matrix<double, 16, 16> P = Eigen::Matrix<double, 16, 16>::Random() * 0.06;
   Eigen::Matrix<double, 16, 1> x = Eigen::Matrix<double, 16, 1>::Random(), y;
   const int iterations = 2000000;
-  const double seconds = median_seconds([&] {
-    for (int i = 0; i < iterations; ++i) {
-      y.noalias() = P * x;
-      x = y;  // a dependency chain, as in the simulation
-    }
-  }, 5);
+  const double seconds = median_seconds(
+      [&] {
+        for (int i = 0; i < iterations; ++i) {
+          y.noalias() = P * x;
+          x = y;  // a dependency chain, as in the simulation
+        }
+      },
+      5);
   if (!x.allFinite()) std::printf("(overflow in the rate loop)\n");
   return 256.0 * iterations / seconds;
 }
@@ -91,6 +94,55 @@ double baseline_run(const flexarm::AmmModel& model, const Eigen::VectorXd& x0, i
     x = next + G * u;
   }
   return x(0);
+}
+
+// The paper's DFS scenario for `count` gains from 1 to 100 N m/rad.
+std::vector<flexarm::BatchItem> dfs_items(const flexarm::AmmModel& model, int count) {
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(model.n_states());
+  x0(2) = 1e-3;
+  x0(4) = 1e-5;
+  std::vector<flexarm::BatchItem> items(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    items[static_cast<std::size_t>(i)].model = &model;
+    items[static_cast<std::size_t>(i)].controller =
+        flexarm::DelayedFeedbackController(1.0 + 99.0 * i / std::max(1, count - 1), 5);
+    items[static_cast<std::size_t>(i)].x0 = x0;
+  }
+  return items;
+}
+
+// Batches of the paper's scenario: 10,000 runs into one set of buffers (the trajectories, 80
+// kB a run, go to main memory: written once here beforehand, as numpy's allocation is not
+// counted), the same 10,000 as 100 calls of 100 runs into buffers that stay in cache (the
+// simulation alone), and a million runs as 100 calls of 10,000 into reused buffers.
+void batches() {
+  const flexarm::AmmModel model(flexarm::BeamParameters{}, flexarm::AmmOptions{2});
+  const flexarm::SimulationOptions options{1000.0, 2.0, 1};
+  const auto big = dfs_items(model, 10000);
+  const auto small = dfs_items(model, 100);
+  std::vector<double> outputs(big.size() * 2001 * 4, 0.0), control(big.size() * 2001, 0.0);
+  const flexarm::BatchOutputs out{outputs.data(), control.data()};
+  std::printf("\nbatches of the paper's DFS scenario (2 s at 1 kHz, k from 1 to 100 N m/rad):\n");
+  std::printf("%-58s %8s %12s %12s\n", "what", "threads", "time (ms)", "us per run");
+  for (int threads : {1, 2}) {
+    const double t =
+        median_seconds([&] { flexarm::simulate_batch(big, options, out, threads); }, 5);
+    std::printf("%-58s %8d %12.1f %12.2f\n", "10,000 runs, one call (trajectories to memory)",
+                threads, t * 1e3, t / 1e4 * 1e6);
+    const double c = median_seconds(
+        [&] {
+          for (int r = 0; r < 100; ++r) flexarm::simulate_batch(small, options, out, threads);
+        },
+        5);
+    std::printf("%-58s %8d %12.1f %12.2f\n",
+                "10,000 runs, 100 calls of 100 (trajectories in cache)", threads, c * 1e3,
+                c / 1e4 * 1e6);
+  }
+  const auto start = Clock::now();
+  for (int r = 0; r < 100; ++r) flexarm::simulate_batch(big, options, out, 2);
+  const double m = std::chrono::duration<double>(Clock::now() - start).count();
+  std::printf("%-58s %8d %12.1f %12.2f\n", "1,000,000 runs, 100 calls of 10,000 (no metrics)", 2,
+              m * 1e3, m / 1e6 * 1e6);
 }
 
 }  // namespace
@@ -131,8 +183,10 @@ int main() {
     std::printf("%-8d %-9d %12.1f %12.1f %14.2f %10.1f %14.1f %16.2f\n", n_modes, substeps,
                 seconds * 1e6, ns, limit_ns, ns / limit_ns, base * 1e6, seconds / base);
   }
-  std::printf("(run: one simulate() call of the paper's 2 s DFS scenario, 2001 samples, set-up "
-              "included; ratio: cost per step over its multiply-adds at the measured rate; "
-              "baseline: a plain fixed-size step-map loop written in this bench, same run)\n");
+  std::printf(
+      "(run: one simulate() call of the paper's 2 s DFS scenario, 2001 samples, set-up "
+      "included; ratio: cost per step over its multiply-adds at the measured rate; "
+      "baseline: a plain fixed-size step-map loop written in this bench, same run)\n");
+  batches();
   return 0;
 }

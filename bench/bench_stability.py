@@ -10,7 +10,10 @@ checked against flexarm's before it is timed; the median times and their ratios 
 
   (1) one analysis: the paper's DFS loop, k = 55, tau = 5 ms, crossings + 6 rightmost roots;
   (2) a 100 x 100 chart of the continuous spectral abscissa over k in [5, 150] N m/rad and
-      tau in [0.5, 30] ms (with --sampled also the sampled loop's spectral radius at 1 kHz).
+      tau in [0.5, 30] ms (with --sampled also the sampled loop's spectral radius at 1 kHz);
+  (3) the sampled-only chart on the same grid at 1 kHz: flexarm's exact gain boundary per delay
+      (stability_chart(..., continuous=False)) against numpy.linalg.eigvals of the lifted
+      matrix at every point, and the points where their verdicts differ.
 
 Run: python bench/bench_stability.py [--modes 2] [--grid 100] [--sampled]
 """
@@ -168,6 +171,26 @@ def numpy_chart(A, b, c, gains, delays, sampled, rate_hz):
     return out, rho
 
 
+def numpy_sampled_chart(A, b, c, gains, delays, rate_hz):
+    """The sampled loop's spectral radius at every grid point, the persistent z = 1 left out:
+    numpy.linalg.eigvals of the lifted matrix per point (what a user would write)."""
+    n = A.shape[0]
+    E = linalg.expm(np.block([[A, b[:, None]], [np.zeros((1, n + 1))]]) / rate_hz)
+    Phi, Gam = E[:n, :n], E[:n, n]
+    rho = np.empty((gains.size, delays.size))
+    for i, k in enumerate(gains):
+        for j, tau in enumerate(delays):
+            d = max(1, round(tau * rate_hz))
+            L = np.zeros((n + d, n + d))
+            L[:n, :n] = Phi - k * np.outer(Gam, c)
+            L[:n, n + d - 1] = -Gam
+            L[n, :n] = -k * c
+            L[n + np.arange(1, d), n + np.arange(d - 1)] = 1.0
+            z = np.linalg.eigvals(L)
+            rho[i, j] = np.max(np.abs(np.delete(z, np.argmin(np.abs(z - 1.0)))))
+    return rho
+
+
 # ---- the benchmark ---------------------------------------------------------------------------
 
 
@@ -224,6 +247,23 @@ def main() -> None:
     )
     if args.sampled and rho_np is not None and chart.spectral_radius is not None:
         print(f"  sampled radius differs by {np.abs(chart.spectral_radius - rho_np).max():.1e}")
+
+    # the sampled-only chart: the exact gain boundary per delay against an eigenvalue problem
+    # per point
+    t0 = time.perf_counter()
+    sampled = flexarm.stability_chart(model, gains, delays, continuous=False)
+    t_sc = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    rho = numpy_sampled_chart(A, b, c, gains, delays, 1000.0)
+    t_sn = time.perf_counter() - t0
+    away = np.abs(rho - 1.0) > 1e-6
+    disagree = int(np.sum(sampled.sampled_stable[away] != (rho < 1.0)[away]))
+    print(f"\n{args.grid} x {args.grid} sampled-only chart at 1 kHz (one run each)")
+    print(f"  flexarm, exact gain boundary  {t_sc:10.3f} s    x{1.0:8.2f}")
+    print(
+        f"  numpy eigvals per point       {t_sn:10.3f} s    x{t_sn / t_sc:8.2f}   "
+        f"verdict differs at {disagree} of {int(away.sum())} points off |z| = 1 by 1e-6"
+    )
 
 
 if __name__ == "__main__":
