@@ -34,6 +34,11 @@ TEST(StabilityChart, AgreesWithTheCrossingAnalysisAndTheSampledLoopPointByPoint)
       EXPECT_EQ(d, static_cast<int>(std::lround(delays(j) * 1000.0)));
       EXPECT_NEAR(chart.spectral_radius(i, j),
                   flexarm::analyze_sampled_loop(loop, d, {1000.0, d}).spectral_radius, 1e-12);
+      // the exact gain boundary's verdict is the radius's (away from |z| = 1)
+      if (std::abs(chart.spectral_radius(i, j) - 1.0) > 1e-9) {
+        EXPECT_EQ(chart.sampled_stable(i, j) == 1, chart.spectral_radius(i, j) < 1.0)
+            << gains(i) << " " << delays(j);
+      }
     }
     int curve_points = 0;
     for (const auto& p : chart.critical) {
@@ -47,6 +52,27 @@ TEST(StabilityChart, AgreesWithTheCrossingAnalysisAndTheSampledLoopPointByPoint)
     }
     EXPECT_GT(curve_points, 0);
   }
+}
+
+TEST(StabilityChart, SampledOnlyChartHasTheFullChartsSampledVerdicts) {
+  const flexarm::AmmModel model(flexarm::BeamParameters{}, flexarm::AmmOptions{});
+  const auto& ss = model.state_space();
+  const Eigen::VectorXd c = Eigen::VectorXd::Unit(6, 0);
+  const Eigen::VectorXd gains = Eigen::VectorXd::LinSpaced(7, 10.0, 200.0);
+  const Eigen::VectorXd delays = Eigen::VectorXd::LinSpaced(6, 0.001, 0.012);
+  flexarm::ChartOptions only;
+  only.continuous = false;
+  const auto sampled = flexarm::stability_chart(ss.A, ss.B.col(0), c, -c, gains, delays, only);
+  EXPECT_EQ(sampled.spectral_abscissa.size(), 0);
+  EXPECT_EQ(sampled.spectral_radius.size(), 0);
+  ASSERT_EQ(sampled.sampled_boundaries.size(), 6u);
+  const auto full = flexarm::stability_chart(ss.A, ss.B.col(0), c, -c, gains, delays);
+  EXPECT_EQ(sampled.sampled_stable, full.sampled_stable);
+  EXPECT_GT(sampled.sampled_stable.sum(), 0);
+  flexarm::ChartOptions neither = only;
+  neither.sampled = false;
+  EXPECT_THROW(flexarm::stability_chart(ss.A, ss.B.col(0), c, -c, gains, delays, neither),
+               flexarm::InvalidArgument);
 }
 
 TEST(StabilityChart, BadGridsAreRefused) {

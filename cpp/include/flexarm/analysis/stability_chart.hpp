@@ -13,11 +13,11 @@ namespace flexarm {
 struct ChartOptions {
   double rate_hz = 1000.0;  ///< fs of the sampled loop, Hz
   bool sampled = true;      ///< also compute the sampled loop
+  int nodes = 0;            ///< Chebyshev nodes (0: automatic, as in RootOptions)
   /// Compute the continuous loop (and, with sampled, the sampled spectral radius at every
   /// point). false with sampled true: the sampled-only chart, from the exact gain boundary
   /// at each delay (sampled_boundary.hpp) without an eigenvalue problem per point.
   bool continuous = true;
-  int nodes = 0;  ///< Chebyshev nodes (0: automatic, as in RootOptions)
 };
 
 /// A point of a critical-delay curve.
