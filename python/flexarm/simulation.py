@@ -15,6 +15,7 @@ import numpy as np
 from flexarm import _core, controllers
 from flexarm.config import Scenario, state_names
 from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
+from flexarm.signals import tracked_reference
 
 __all__ = [
     "CONTROLLERS",
@@ -154,7 +155,8 @@ class Trajectory:
         What the controller saw, in ``_core.SENSORS`` order (with noise), when the scenario
         has signals; None on the fast path.
     reference : ndarray (N+1,) or None
-        The hub-angle reference r(t_k), rad, when the scenario has one.
+        The hub-angle reference the controller tracked, r(t_k) (rad), shaped when the
+        scenario's ``reference.shaper`` is set, when the scenario has one.
     """
 
     controller: str
@@ -198,14 +200,18 @@ class Trajectory:
         return names, table
 
 
-def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajectory]:
-    """Simulate several controllers on the scenario in one C++ batch (all cores).
+def run_many(
+    scenario: Scenario, controllers: Sequence[str], failed: dict[str, str] | None = None
+) -> dict[str, Trajectory]:
+    """Simulate several controllers on the scenario's plant in one C++ batch (all cores).
 
-    Raises the error of the first run that failed, naming its controller."""
+    Raises the error of the first run that failed, naming its controller; or, given a dict
+    ``failed``, leaves the runs that did not complete out of the result and puts their
+    messages there (an unstable law bends the nonlinear model's beam out of its range)."""
     check_run_size(scenario, len(controllers))
     signals = scenario.signals
     items = [
-        (scenario.model, make_controller(scenario, name), scenario.initial_state)
+        (scenario.plant, make_controller(scenario, name), scenario.initial_state)
         + ((signals,) if signals else ())
         for name in controllers
     ]
@@ -217,11 +223,13 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
         **options(scenario),
     )
     for name, error, kind in zip(controllers, result["errors"], result["error_kinds"], strict=True):
-        if kind == "numerical":
+        if kind is not None and kind != "invalid" and failed is not None:
+            failed[name] = error
+        elif kind == "numerical":
             raise NumericalError(f"{name}: {error}")
-        if kind == "invalid":
+        elif kind == "invalid":
             raise InvalidParameterError(f"{name}: {error}")
-        if kind is not None:
+        elif kind is not None:
             raise FlexarmError(f"{name}: {error}")
     return {
         name: Trajectory(
@@ -232,17 +240,23 @@ def run_many(scenario: Scenario, controllers: Sequence[str]) -> dict[str, Trajec
             result["control"][i],
             result["outputs"][i],
             result["measurements"][i] if "measurements" in result else None,
-            signals.get("reference"),
+            tracked_reference(signals),
         )
         for i, name in enumerate(controllers)
+        if failed is None or name not in failed
     }
 
 
 def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None:
     """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
-    sampled loop is one matrix: PD and state feedback (eig(Phi - Gamma K), Phi and Gamma the
-    exact zero-order hold) and DFS (the lifted loop, its persistent root z = 1 left out).
-    None for the others (open loop, saturation, sums), whose loop is not judged here."""
+    sampled loop is one matrix: PD (also with feed-forward, whose feedback is the PD) and state
+    feedback (eig(Phi - Gamma K), Phi and Gamma the exact zero-order hold) and DFS (the lifted
+    loop, its persistent root z = 1 left out).
+    None for the others (open loop, saturation, sums), whose loop is not judged here, and for
+    a nonlinear plant (the linear loop is only its motion near rest; its run is stopped at
+    the divergence bound instead)."""
+    if scenario.tables.model.kind != "linear":
+        return None
     model = scenario.model
     if isinstance(controller, _core.DelayedFeedbackController):
         loop = _core.dfs_delay_loop(model, controller.gain)
@@ -250,7 +264,7 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
         return float(result.spectral_radius)
     if isinstance(controller, _core.StateFeedbackController):
         K = np.asarray(controller.gain, dtype=float).ravel()
-    elif isinstance(controller, _core.PdController):
+    elif isinstance(controller, (_core.PdController, _core.PdFeedforwardController)):
         K = np.zeros(model.n_states)
         K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
     else:
@@ -261,7 +275,7 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
 
 
 def run(scenario: Scenario, controller: str) -> Trajectory:
-    """Simulate ``controller`` on the scenario's model from its initial state.
+    """Simulate ``controller`` on the scenario's plant (``model.kind``) from its initial state.
 
     Raises
     ------
@@ -289,7 +303,7 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         result = call_interruptibly(
             f"simulating {controller}",
             _core.simulate,
-            scenario.model,
+            scenario.plant,
             law,
             scenario.initial_state,
             **options(scenario),
@@ -308,5 +322,5 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         result["control"],
         result["outputs"],
         result.get("measurements"),
-        scenario.signals.get("reference"),
+        tracked_reference(scenario.signals),
     )
