@@ -246,28 +246,34 @@ FLEXARM_AVX2 Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& ker
   using Kernel = detail::Avx2StepKernel<N>;
   const ReadOut& ro = *loop.read_out;
   const int i_theta = ro.hub_angle, i_rate = ro.hub_rate;
+  // in locals: the stores through the trajectory's pointers could otherwise alias them
+  double* const states = out.states;
+  double* const outputs = out.outputs;
+  double* const control = out.control;
+  const Eigen::Index n_steps = loop.n_steps;
+  const double bound = loop.bound;
   typename Kernel::State x = Kernel::load(x0.data());
   runtime::Measurement y;
   const bool full_state = law.needs().full_state;
   if (full_state) y.n_states = N;
-  Eigen::Index written = loop.n_steps;
+  Eigen::Index written = n_steps;
   bool diverged = false;
   for (Eigen::Index k = 0;; ++k) {
-    double* row = out.states + k * N;  // x_k, stored first: the sensors read it from there
+    double* row = states + k * N;  // x_k, stored first: the sensors read it from there
     Kernel::store(x, row);
     y.y[static_cast<int>(Sensor::HubAngle)] = i_theta == 0 ? Kernel::first(x) : row[i_theta];
     y.y[static_cast<int>(Sensor::HubRate)] = row[i_rate];
     if (full_state) y.x = row;
     if (k == 0) law.reset(y);
     const double u = law.step(y, runtime::Reference{});
-    kernel.outputs(x, out.outputs + k * kNumOutputs);
-    out.control[k] = u;
-    if (k == loop.n_steps) {
-      diverged = !Kernel::within(x, loop.bound) || !std::isfinite(u);
+    kernel.outputs(x, outputs + k * kNumOutputs);
+    control[k] = u;
+    if (k == n_steps) {
+      diverged = !Kernel::within(x, bound) || !std::isfinite(u);
       break;
     }
     kernel.advance(x, u);
-    if (k % 64 == 0 && !Kernel::within(x, loop.bound)) {  // as in run_loop
+    if (k % 64 == 0 && !Kernel::within(x, bound)) {  // as in run_loop
       written = k;
       diverged = true;
       break;
