@@ -40,6 +40,7 @@ __all__ = [
     "delay_stability",
     "quasipolynomial_stability",
     "roots_versus_delay",
+    "sampled_gain_boundary",
     "stability_chart",
 ]
 
@@ -237,6 +238,8 @@ class StabilityChart:
     rate_hz : float
     sampled : bool
         Whether the sampled loop was computed.
+    continuous : bool
+        Whether the continuous loop (and the sampled radius per point) was computed.
     """
 
     result: Any = field(repr=False)
@@ -244,18 +247,39 @@ class StabilityChart:
     delays_s: np.ndarray
     rate_hz: float
     sampled: bool
+    continuous: bool = True
 
     @cached_property
-    def spectral_abscissa(self) -> np.ndarray:
-        """(G, T): of the continuous loop without the persistent s = 0, 1/s (< 0: stable)."""
+    def spectral_abscissa(self) -> np.ndarray | None:
+        """(G, T): of the continuous loop without the persistent s = 0, 1/s (< 0: stable);
+        None for a sampled-only chart."""
+        if not self.continuous:
+            return None
         return np.asarray(self.result.spectral_abscissa, dtype=float).copy()
 
     @cached_property
     def spectral_radius(self) -> np.ndarray | None:
-        """(G, T): of the sampled loop without the persistent z = 1 (< 1: stable)."""
-        if not self.sampled:
+        """(G, T): of the sampled loop without the persistent z = 1 (< 1: stable); None unless
+        both loops were computed."""
+        if not (self.sampled and self.continuous):
             return None
         return np.asarray(self.result.spectral_radius, dtype=float).copy()
+
+    @cached_property
+    def sampled_stable(self) -> np.ndarray | None:
+        """(G, T) bool: the sampled loop is stable, by its exact gain boundary at each delay."""
+        if not self.sampled:
+            return None
+        return np.asarray(self.result.sampled_stable).astype(bool)
+
+    @cached_property
+    def sampled_boundaries(self) -> tuple[Any, ...] | None:
+        """``_core.SampledGainBoundary`` per delay column: ``crossing_gains`` (N m/rad, at
+        which a root crosses the unit circle, 0 included), ``crossing_omegas`` (rad/sample),
+        ``edges`` and ``stable`` (the intervals of the chart's gain range and their verdict)."""
+        if not self.sampled:
+            return None
+        return tuple(self.result.sampled_boundaries)
 
     @cached_property
     def delay_samples(self) -> np.ndarray | None:
@@ -472,6 +496,7 @@ def stability_chart(
     rate_hz: float = 1000.0,
     sampled: bool = True,
     nodes: int = 0,
+    continuous: bool = True,
 ) -> StabilityChart:
     """Stability chart of the model's DFS loop over a grid of gains and delays.
 
@@ -485,9 +510,15 @@ def stability_chart(
     rate_hz : float
         Sampling rate of the sampled loop, Hz; the sampled loop uses d = max(1, round(tau fs)).
     sampled : bool
-        Also compute the sampled loop's spectral radius.
+        Also compute the sampled loop: its exact stability boundary in the gain at each delay
+        (``sampled_stable``, ``sampled_boundaries``) and, with ``continuous``, its spectral
+        radius at every point.
     nodes : int
         Chebyshev collocation nodes (0: automatic).
+    continuous : bool
+        Compute the continuous loop (spectral abscissa, critical delays). ``False`` with
+        ``sampled``: the sampled-only chart, from the exact boundary alone (no eigenvalue
+        problem per point; docs/delay-stability.md, Sec. 5).
 
     Returns
     -------
@@ -496,7 +527,8 @@ def stability_chart(
     Raises
     ------
     InvalidParameterError
-        For an empty grid, a zero or non-finite gain, a negative delay.
+        For an empty grid, a zero or non-finite gain, a negative delay, or neither
+        ``continuous`` nor ``sampled``.
     """
     if not isinstance(model, _core.AmmModel):
         raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
@@ -517,8 +549,54 @@ def stability_chart(
         rate_hz=fs,
         sampled=bool(sampled),
         nodes=_nodes(nodes),
+        continuous=bool(continuous),
     )
-    return StabilityChart(r, gains=k, delays_s=t, rate_hz=fs, sampled=bool(sampled))
+    return StabilityChart(
+        r, gains=k, delays_s=t, rate_hz=fs, sampled=bool(sampled), continuous=bool(continuous)
+    )
+
+
+def sampled_gain_boundary(
+    model: Any, tau: float, *, rate_hz: float = 1000.0, k_lo: float = 0.0, k_hi: float
+) -> Any:
+    """The exact stability boundary in the gain of the model's sampled DFS loop at one delay.
+
+    The gains at which a root of 1 + k G_d(z) crosses the unit circle (d = max(1, round(tau
+    rate_hz)) samples, exact zero-order hold), and each interval between them in
+    [k_lo, k_hi] classified by one spectral radius (docs/delay-stability.md, Sec. 5).
+
+    Parameters
+    ----------
+    model : AmmModel
+    tau : float
+        Delay, s, >= 0.
+    rate_hz : float
+        Sampling rate, Hz.
+    k_lo, k_hi : float
+        Gain range, N m/rad, k_lo < k_hi.
+
+    Returns
+    -------
+    _core.SampledGainBoundary
+        ``crossing_gains`` (N m/rad, sorted, 0 included), ``crossing_omegas`` (rad/sample),
+        ``edges`` and ``stable`` (interval i is (edges[i], edges[i + 1])), ``radius`` and
+        ``stable_at(k)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a model that is not an AmmModel, a negative delay, a bad rate or gain range.
+    """
+    if not isinstance(model, _core.AmmModel):
+        raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
+    fs = float(check_number("rate_hz", rate_hz, lo=0.0, lo_open=True))
+    d = max(1, round(_delay(tau) * fs))
+    lo, hi = _real("k_lo", k_lo), _real("k_hi", k_hi)
+    if not lo < hi:
+        raise InvalidParameterError(f"k_lo must be < k_hi, got k_lo = {lo:g}, k_hi = {hi:g}")
+    c = np.zeros(model.n_states)
+    c[0] = 1.0
+    return _core.sampled_gain_boundary(model.A, model.B[:, 0], c, -c, fs, d, lo, hi)
 
 
 def roots_versus_delay(
