@@ -63,8 +63,9 @@ Eigen::VectorXd optional_signal(const py::object& value) {
 /// The signals from the keyword arguments (or a batch item's dict of them).
 Signals make_signals(const py::object& reference, const py::object& reference_rate,
                      const py::object& torque_disturbance, const py::object& tip_force,
-                     const py::object& noise_std, std::uint64_t noise_seed, double saturation,
-                     double rate_limit, const py::object& sensors) {
+                     const py::object& noise_std, std::uint64_t noise_seed,
+                     const py::object& quantization, double saturation, double rate_limit,
+                     long long actuator_delay_samples, const py::object& sensors) {
   Signals s;
   s.reference = optional_signal(reference);
   s.reference_rate = optional_signal(reference_rate);
@@ -76,8 +77,18 @@ Signals make_signals(const py::object& reference, const py::object& reference_ra
     }
   }
   s.noise.seed = noise_seed;
+  if (!quantization.is_none()) {
+    for (const auto& [key, value] : quantization.cast<py::dict>()) {
+      s.quantization.step[sensor_index(key.cast<std::string>())] = value.cast<double>();
+    }
+  }
   s.actuator.saturation = saturation;
   s.actuator.rate_limit = rate_limit;
+  // checked here as a number (a ValueError naming it), against the run's length in validate()
+  detail::require(actuator_delay_samples >= 0 && actuator_delay_samples <= (1LL << 30),
+                  "actuator_delay_samples", "an integer >= 0",
+                  static_cast<double>(actuator_delay_samples));
+  s.actuator.delay_samples = static_cast<int>(actuator_delay_samples);
   if (!sensors.is_none()) {
     for (const py::handle name : sensors) {
       s.sensors |= 1u << sensor_index(name.cast<std::string>());
@@ -88,17 +99,19 @@ Signals make_signals(const py::object& reference, const py::object& reference_ra
 }
 
 Signals signals_from_dict(const py::dict& d) {
-  static const char* const keys[] = {"reference",  "reference_rate", "torque_disturbance",
-                                     "tip_force",  "noise_std",      "noise_seed",
-                                     "saturation", "rate_limit",     "sensors"};
+  static const char* const keys[] = {
+      "reference",    "reference_rate", "torque_disturbance",     "tip_force", "noise_std",
+      "noise_seed",   "quantization",   "saturation",             "rate_limit",
+      "actuator_delay_samples",         "sensors"};
   for (const auto& [key, value] : d) {
     const std::string k = key.cast<std::string>();
     bool known = false;
     for (const char* name : keys) known = known || k == name;
     if (!known) {
       throw InvalidArgument("unknown signal '" + k + "'; allowed: reference, reference_rate, "
-                            "torque_disturbance, tip_force, noise_std, noise_seed, saturation, "
-                            "rate_limit, sensors");
+                            "torque_disturbance, tip_force, noise_std, noise_seed, "
+                            "quantization, saturation, rate_limit, actuator_delay_samples, "
+                            "sensors");
     }
   }
   auto get = [&](const char* k) { return d.contains(k) ? py::object(d[k]) : py::object(py::none()); };
@@ -106,8 +119,12 @@ Signals signals_from_dict(const py::dict& d) {
   return make_signals(get("reference"), get("reference_rate"), get("torque_disturbance"),
                       get("tip_force"), get("noise_std"),
                       d.contains("noise_seed") ? d["noise_seed"].cast<std::uint64_t>() : 0,
+                      get("quantization"),
                       d.contains("saturation") ? d["saturation"].cast<double>() : inf,
                       d.contains("rate_limit") ? d["rate_limit"].cast<double>() : inf,
+                      d.contains("actuator_delay_samples")
+                          ? d["actuator_delay_samples"].cast<long long>()
+                          : 0,
                       get("sensors"));
 }
 
@@ -142,8 +159,14 @@ noise_std : dict of sensor name -> float, optional
     Standard deviation of Gaussian measurement noise per sensor, in its unit.
 noise_seed : int
     Seed of the counter-based noise: a run's noise depends on (seed, k, sensor) only.
+quantization : dict of sensor name -> float, optional
+    Quantisation step per sensor, in its unit (noise included): the reading is
+    step * round(value / step); e.g. 2 pi / counts for an encoder on the hub angle.
 saturation, rate_limit : float
     Actuator limits, N m and N m/s; infinite for none.
+actuator_delay_samples : int
+    Computation delay: the command computed at t_k is applied from t_(k+d) (0 N m before
+    the first arrives); 'control' records the applied torque.
 sensors : list of str, optional
     Sensors fitted ('hub_angle', 'hub_rate', 'tip_deflection', 'root_strain',
     'tip_acceleration'); default: those the controller reads.
@@ -164,7 +187,8 @@ void def_simulate(py::module_& m, const char* model_type, Function&& body, const
         py::arg("reference") = py::none(), py::arg("reference_rate") = py::none(),
         py::arg("torque_disturbance") = py::none(), py::arg("tip_force") = py::none(),
         py::arg("noise_std") = py::none(), py::arg("noise_seed") = 0,
-        py::arg("saturation") = inf, py::arg("rate_limit") = inf,
+        py::arg("quantization") = py::none(), py::arg("saturation") = inf,
+        py::arg("rate_limit") = inf, py::arg("actuator_delay_samples") = 0,
         py::arg("sensors") = py::none(), py::arg("divergence_factor") = 0.0,
         (std::string("Sampled-data closed loop on ") + model_type + doc).c_str());
 }
@@ -203,7 +227,8 @@ void bind_sim(py::module_& m) {
          const std::string& method, long max_steps, const py::object& reference,
          const py::object& reference_rate, const py::object& torque_disturbance,
          const py::object& tip_force, const py::object& noise_std, std::uint64_t noise_seed,
-         double saturation, double rate_limit, const py::object& sensors,
+         const py::object& quantization, double saturation, double rate_limit,
+         long long actuator_delay_samples, const py::object& sensors,
          double divergence_factor) {
         const Plant plant = as_plant(model);
         const SimulationOptions options =
@@ -211,7 +236,8 @@ void bind_sim(py::module_& m) {
                          max_steps, divergence_factor, plant_states(plant), 1.0);
         const Signals signals =
             make_signals(reference, reference_rate, torque_disturbance, tip_force, noise_std,
-                         noise_seed, saturation, rate_limit, sensors);
+                         noise_seed, quantization, saturation, rate_limit,
+                         actuator_delay_samples, sensors);
         SimulationResult r;
         {
           py::gil_scoped_release release;

@@ -163,6 +163,77 @@ TEST(Signals, SumOfPdAndDfsIsTheSumOfTheLaws) {
   EXPECT_THROW(flexarm::SumController({flexarm::OpenLoop{}}), flexarm::InvalidArgument);
 }
 
+TEST(Signals, ComputationDelayAppliesTheCommandLaterAfterZero) {
+  // DFS with c periods between measurement and actuation: u_k = v_{k-c}, 0 N m before t_c,
+  // then saturation acts on the applied torque.
+  const AmmModel m = model();
+  const flexarm::LinearPlant p = flexarm::make_plant(m);
+  for (const int c : {1, 3}) {
+    flexarm::Signals s;
+    s.actuator.delay_samples = c;
+    s.actuator.saturation = 0.04;
+    const auto r = flexarm::simulate(p, flexarm::DelayedFeedbackController(55.0, 5), paper_x0(),
+                                     {1000.0, 1.0, 1}, s);
+    std::vector<double> past(5, paper_x0()(0)), commands;
+    const Eigen::MatrixXd expected = hand_loop(
+        p,
+        [&](int k, const Eigen::VectorXd& x, double) {
+          const double delayed = past[k % 5];
+          past[k % 5] = x(0);
+          commands.push_back(-55.0 * (x(0) - delayed));
+          const double applied = k >= c ? commands[static_cast<std::size_t>(k - c)] : 0.0;
+          return std::clamp(applied, -0.04, 0.04);
+        },
+        zero, zero);
+    EXPECT_LT(scaled_difference(r.states, expected), 1e-12) << "c = " << c;
+    for (int k = 0; k < c; ++k) EXPECT_EQ(r.control(k), 0.0);
+    EXPECT_NE(r.control(c + 1), 0.0);  // v_0 = 0 (the pre-history is theta(0)), v_1 is not
+  }
+  flexarm::Signals bad;
+  bad.actuator.delay_samples = -1;
+  EXPECT_THROW(flexarm::simulate(m, flexarm::OpenLoop{}, paper_x0(), {}, bad),
+               flexarm::InvalidArgument);
+  bad.actuator.delay_samples = 2001;  // longer than the 2 s run at 1 kHz
+  EXPECT_THROW(flexarm::simulate(m, flexarm::OpenLoop{}, paper_x0(), {}, bad),
+               flexarm::InvalidArgument);
+}
+
+TEST(Sensors, QuantisedHubAngleIsRoundedToWholeSteps) {
+  // An encoder of 4096 counts per revolution on the hub angle: the controller sees
+  // q round(theta / q); DFS then acts on the quantised readings.
+  const AmmModel m = model();
+  const flexarm::LinearPlant p = flexarm::make_plant(m);
+  const double q = 2.0 * 3.14159265358979323846 / 4096.0;
+  Eigen::VectorXd x0 = paper_x0();
+  x0(0) = 2.4 * q;  // starts between two counts
+  flexarm::Signals s;
+  s.quantization.step[static_cast<int>(Sensor::HubAngle)] = q;
+  const auto r =
+      flexarm::simulate(p, flexarm::DelayedFeedbackController(55.0, 5), x0, {1000.0, 1.0, 1}, s);
+  ASSERT_EQ(r.measurements.rows(), kSteps + 1);
+  int distinct = 0;
+  for (Eigen::Index k = 0; k <= kSteps; ++k) {
+    const double read = r.measurements(k, static_cast<int>(Sensor::HubAngle));
+    EXPECT_NEAR(read, q * std::round(r.states(k, 0) / q), 1e-15);
+    EXPECT_NEAR(std::remainder(read, q), 0.0, 1e-15);
+    if (k > 0 && read != r.measurements(k - 1, 0)) ++distinct;
+  }
+  EXPECT_GT(distinct, 0);
+  // the law on the readings, the pre-history the first reading
+  for (Eigen::Index k = 0; k <= kSteps; ++k) {
+    const double now = r.measurements(k, 0);
+    const double then = r.measurements(std::max<Eigen::Index>(k - 5, 0), 0);
+    EXPECT_NEAR(r.control(k), -55.0 * (now - then), 1e-12);
+  }
+  flexarm::Signals bad;
+  bad.quantization.step[0] = -q;
+  EXPECT_THROW(flexarm::simulate(m, flexarm::OpenLoop{}, paper_x0(), {}, bad),
+               flexarm::InvalidArgument);
+  bad.quantization.step[0] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(flexarm::simulate(m, flexarm::OpenLoop{}, paper_x0(), {}, bad),
+               flexarm::InvalidArgument);
+}
+
 // The full path (measurement model, signals) with nothing switched on is the fast path.
 TEST(Signals, FullPathWithoutSignalsIsTheFastPath) {
   const AmmModel m = model();

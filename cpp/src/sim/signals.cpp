@@ -15,14 +15,21 @@ bool NoiseOptions::any() const noexcept {
   return false;
 }
 
+bool Quantization::any() const noexcept {
+  for (double s : step) {
+    if (s != 0.0) return true;
+  }
+  return false;
+}
+
 bool Actuator::limits() const noexcept {
   return !(std::isinf(saturation) && saturation > 0.0 && std::isinf(rate_limit) &&
-           rate_limit > 0.0);
+           rate_limit > 0.0 && delay_samples == 0);
 }
 
 bool Signals::empty() const noexcept {
   return reference.size() == 0 && reference_rate.size() == 0 && torque_disturbance.size() == 0 &&
-         tip_force.size() == 0 && !noise.any() && !actuator.limits() && sensors == 0;
+         tip_force.size() == 0 && !noise.any() && !quantization.any() && !actuator.limits() && sensors == 0;
 }
 
 namespace detail {
@@ -69,6 +76,13 @@ void validate(const Signals& signals, Eigen::Index samples) {
     require(std::isfinite(signals.noise.std[s]) && signals.noise.std[s] >= 0.0,
             "noise standard deviation", "finite and >= 0", signals.noise.std[s]);
   }
+  for (int s = 0; s < runtime::kNumSensors; ++s) {
+    require(std::isfinite(signals.quantization.step[s]) && signals.quantization.step[s] >= 0.0,
+            "quantization step", "finite and >= 0 (0: none)", signals.quantization.step[s]);
+  }
+  require(signals.actuator.delay_samples >= 0 && signals.actuator.delay_samples < samples,
+          "actuator delay_samples", "an integer in [0, samples of the run)",
+          signals.actuator.delay_samples);
   require(signals.actuator.saturation > 0.0 && !std::isnan(signals.actuator.saturation),
           "actuator saturation (N m)", "> 0 (infinite: none)", signals.actuator.saturation);
   require(signals.actuator.rate_limit > 0.0 && !std::isnan(signals.actuator.rate_limit),

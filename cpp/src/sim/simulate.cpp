@@ -5,6 +5,8 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "flexarm/core/error.hpp"
 #include "loop_internal.hpp"
@@ -123,6 +125,11 @@ Bad run_loop(const Loop& loop, Law& law, const Eigen::Ref<const Eigen::VectorXd>
   double u_held = 0.0, w_held = 0.0, u_last = 0.0;
   const Signals* sig = loop.signals;
   const double max_step = Full ? sig->actuator.rate_limit * loop.period : 0.0;
+  // Full path only: the commands computed but not yet applied (the computation delay), a
+  // ring of delay_samples entries, allocated here and only read and written in the loop.
+  std::vector<double> pending(Full ? static_cast<std::size_t>(sig->actuator.delay_samples) : 0,
+                              0.0);
+  std::size_t next_pending = 0;
 
   // Periodic checks: a state past the bound (or non-finite) stays so under a growing map,
   // so checking every 64 steps and at the end finds every divergence on the fast path; the
@@ -144,6 +151,7 @@ Bad run_loop(const Loop& loop, Law& law, const Eigen::Ref<const Eigen::VectorXd>
                                                           static_cast<std::uint64_t>(k),
                                                           static_cast<std::uint64_t>(s));
         }
+        if (const double q = sig->quantization.step[s]; q != 0.0) v = q * std::round(v / q);
         y.y[s] = v;
       }
       if (sig->reference.size() != 0) r.angle = sig->reference(k);
@@ -155,6 +163,10 @@ Bad run_loop(const Loop& loop, Law& law, const Eigen::Ref<const Eigen::VectorXd>
     if (k == 0) law.reset(y);
     double u = law.step(y, r);
     if constexpr (Full) {
+      if (!pending.empty()) {  // apply the command of delay_samples periods ago
+        std::swap(u, pending[next_pending]);
+        next_pending = (next_pending + 1) % pending.size();
+      }
       u = std::clamp(u, -sig->actuator.saturation, sig->actuator.saturation);
       if (std::isfinite(max_step)) u = std::clamp(u, u_last - max_step, u_last + max_step);
       u_last = u;

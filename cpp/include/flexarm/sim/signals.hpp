@@ -22,12 +22,22 @@ struct NoiseOptions {
   bool any() const noexcept;
 };
 
-/// The actuator between controller and plant: the commanded torque is clipped to
-/// [-saturation, saturation] and then moved towards it by at most rate_limit T per period
-/// (from 0 before t = 0). Infinite: no limit.
+/// Quantised readings: sensor s reads step[s] * round(v / step[s]) of its value v (noise
+/// included), as an encoder of 2 pi / step counts per revolution reads the hub angle
+/// (docs/delay-stability.md, Sec. 9). 0: not quantised.
+struct Quantization {
+  double step[runtime::kNumSensors] = {};  ///< per sensor, in its unit, finite and >= 0
+  bool any() const noexcept;
+};
+
+/// The actuator between controller and plant: the command computed at t_k reaches the motor
+/// delay_samples periods later (a computation delay; 0 N m before the first one arrives), is
+/// clipped to [-saturation, saturation] and then moved towards it by at most rate_limit T per
+/// period (from 0 before t = 0). Infinite: no limit.
 struct Actuator {
   double saturation = std::numeric_limits<double>::infinity();  ///< N m, > 0
   double rate_limit = std::numeric_limits<double>::infinity();  ///< N m/s, > 0
+  int delay_samples = 0;  ///< whole periods between measurement and actuation, >= 0
   bool limits() const noexcept;
 };
 
@@ -39,6 +49,7 @@ struct Signals {
   Eigen::VectorXd torque_disturbance;  ///< added to the hub torque, N m
   Eigen::VectorXd tip_force;           ///< transverse force at the tip, N (Eq. (7.1))
   NoiseOptions noise;
+  Quantization quantization;
   Actuator actuator;
   /// The sensors fitted, a runtime::SensorSet; 0: exactly those the controller reads. A
   /// controller must find every sensor it reads among them.
