@@ -323,8 +323,10 @@ Returns
 ZohDiscretization
 )doc");
   m.def("lifted_loop_matrix", &lifted_loop_matrix, py::arg("loop"), py::arg("zoh"), py::arg("d"),
+        py::arg("c") = 0,
         R"doc(
-Lifted closed-loop matrix of the sampled loop with d samples of delay (Eq. (D14)).
+Lifted closed-loop matrix of the sampled loop with d samples of delay (Eq. (D14)) and c
+samples of computation delay (Eq. (D15)).
 
 Parameters
 ----------
@@ -332,15 +334,18 @@ loop : DelayLoop
 zoh : ZohDiscretization
 d : int
     Delay, samples, >= 1.
+c : int
+    Computation delay, samples, >= 0: the command computed at t_k is applied from t_(k+c).
 
 Returns
 -------
-ndarray, (n + d, n + d)
+ndarray, (n + d + c, n + d + c)
 )doc");
 
   py::class_<SampledLoopResult>(m, "SampledLoopResult", "The sampled loop (docs, Sec. 5).")
       .def_readonly("rate_hz", &SampledLoopResult::rate_hz)
       .def_readonly("delay_samples", &SampledLoopResult::delay_samples)
+      .def_readonly("computation_delay_samples", &SampledLoopResult::computation_delay_samples)
       .def_readonly("eigenvalues", &SampledLoopResult::eigenvalues)
       .def_readonly("spectral_radius", &SampledLoopResult::spectral_radius)
       .def_readonly("persistent_unit_roots", &SampledLoopResult::persistent_unit_roots)
@@ -363,11 +368,14 @@ ndarray, (n + d, n + d)
           "log(z) rate_hz for each eigenvalue, 1/s");
   m.def(
       "analyze_sampled_loop",
-      [](const DelayLoop& loop, int d, double rate_hz, int max_delay_samples) {
+      [](const DelayLoop& loop, int d, double rate_hz, int max_delay_samples,
+         int computation_delay_samples) {
         py::gil_scoped_release release;
-        return analyze_sampled_loop(loop, d, SampledOptions{rate_hz, max_delay_samples});
+        return analyze_sampled_loop(
+            loop, d, SampledOptions{rate_hz, max_delay_samples, computation_delay_samples});
       },
       py::arg("loop"), py::arg("d"), py::arg("rate_hz") = 1000.0, py::arg("max_delay_samples") = 0,
+      py::arg("computation_delay_samples") = 0,
       R"doc(
 The sampled loop at d samples and the scan for the largest stable delay.
 
@@ -380,6 +388,8 @@ rate_hz : float
     Sampling rate, Hz.
 max_delay_samples : int
     Scan limit (0: automatic).
+computation_delay_samples : int
+    c, samples between measurement and actuation (Eq. (D15)); 0: none.
 
 Returns
 -------

@@ -8,6 +8,7 @@
 #include "flexarm/analysis/sampled_delay_loop.hpp"
 #include "flexarm/core/error.hpp"
 #include "flexarm/model/amm_model.hpp"
+#include "flexarm/sim/signals.hpp"
 #include "flexarm/sim/simulate.hpp"
 
 namespace {
@@ -72,6 +73,67 @@ TEST(SampledDelayLoop, LiftedMapReproducesTheSimulatedLoop) {
     z = L * z;
   }
   EXPECT_LT(worst, 1e-9 * scale);
+}
+
+TEST(SampledDelayLoop, LiftedMapWithComputationDelayReproducesTheSimulatedLoop) {
+  // Eq. (D15) against simulate() with Actuator::delay_samples = c: the command buffer starts
+  // at 0 N m, as the actuator does. d = 3, where c = 1 and 2 are stable (an unstable loop
+  // would amplify the integrators' difference).
+  const auto model = paper_model();
+  const double k = 55.0, rate = 1000.0;
+  const int d = 3;
+  const auto loop = flexarm::dfs_delay_loop(model, k);
+  const auto zoh = flexarm::zoh_discretize(loop.A, loop.b, 1.0 / rate);
+  flexarm::SimulationOptions opt;
+  opt.rate_hz = rate;
+  opt.duration_s = 0.3;
+  opt.substeps = 40;
+  for (const int c : {1, 2}) {
+    const Eigen::MatrixXd L = flexarm::lifted_loop_matrix(loop, zoh, d, c);
+    ASSERT_EQ(L.rows(), 6 + d + c);
+    flexarm::Signals signals;
+    signals.actuator.delay_samples = c;
+    const auto sim = flexarm::simulate(model, flexarm::DelayedFeedbackController(k, d),
+                                       paper_x0(), opt, signals);
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(6 + d + c);
+    z.head(6) = paper_x0();
+    z.segment(6, d).setConstant(loop.h.dot(paper_x0()));
+    double worst = 0.0, scale = 0.0;
+    // u = -k (theta_i - theta_{i-d}): twice k times the states' tolerance below
+    const double peak = 2.0 * k * sim.states.cwiseAbs().maxCoeff();
+    for (Eigen::Index i = 0; i < sim.time.size(); ++i) {
+      const Eigen::VectorXd x = sim.states.row(i).transpose();
+      worst = std::max(worst, (x - z.head(6)).cwiseAbs().maxCoeff());
+      scale = std::max(scale, x.cwiseAbs().maxCoeff());
+      EXPECT_NEAR(sim.control(i), z(6 + d + c - 1), 1e-9 * peak);  // the applied v_{k-c}
+      z = L * z;
+    }
+    EXPECT_LT(worst, 1e-9 * scale) << "c = " << c;
+  }
+}
+
+TEST(SampledDelayLoop, ComputationDelayAddsPowersOfZToTheRigidInertiaPolynomial) {
+  // theta'' = u, DFS at d samples applied c samples late:
+  // (z - 1)^2 z^(d + c) + k T^2 / 2 (z + 1)(z^d - 1) = 0, z = 1 always.
+  const double k = 3.0, T = 0.05;
+  Eigen::MatrixXd A(2, 2);
+  A << 0, 1, 0, 0;
+  const auto loop =
+      flexarm::delay_loop(A, Eigen::Vector2d(0, 1), Eigen::Vector2d(1, 0), {k, 0.0, -k});
+  for (const int d : {1, 4}) {
+    for (const int c : {1, 2}) {
+      const auto r = flexarm::analyze_sampled_loop(loop, d, {1.0 / T, 20, c});
+      EXPECT_EQ(r.computation_delay_samples, c);
+      EXPECT_EQ(r.persistent_unit_roots, 1);
+      ASSERT_EQ(r.eigenvalues.size(), d + c + 1);
+      for (Eigen::Index i = 0; i < r.eigenvalues.size(); ++i) {
+        const cd z = r.eigenvalues(i);
+        const cd f = (z - 1.0) * (z - 1.0) * std::pow(z, d + c) +
+                     k * T * T / 2 * (z + 1.0) * (std::pow(z, d) - 1.0);
+        EXPECT_LT(std::abs(f), 1e-12) << d << " " << c << " " << z;
+      }
+    }
+  }
 }
 
 TEST(SampledDelayLoop, RigidInertiaEigenvaluesSolveTheSampledCharacteristicPolynomial) {
@@ -190,6 +252,8 @@ TEST(SampledDelayLoop, BadInputIsRefused) {
   EXPECT_THROW(flexarm::zoh_discretize(loop.A, loop.b, 0.0), InvalidArgument);
   const auto zoh = flexarm::zoh_discretize(loop.A, loop.b, 1e-3);
   EXPECT_THROW(flexarm::lifted_loop_matrix(loop, zoh, 0), InvalidArgument);
+  EXPECT_THROW(flexarm::lifted_loop_matrix(loop, zoh, 5, -1), InvalidArgument);
+  EXPECT_THROW(flexarm::analyze_sampled_loop(loop, 5, {1000.0, 0, -1}), InvalidArgument);
 }
 
 }  // namespace

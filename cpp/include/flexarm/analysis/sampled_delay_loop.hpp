@@ -23,11 +23,14 @@ struct ZohDiscretization {
 ZohDiscretization zoh_discretize(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                  const Eigen::Ref<const Eigen::VectorXd>& b, double period);
 
-/// The lifted closed-loop matrix L (n + d square) of z_k = [x_k; w_{k-1}; ...; w_{k-d}] with
-/// w_j = h^T x_j and u_k = -f^T x_k - w_{k-d}: z_{k+1} = L z_k (Eq. (D14)). For DFS,
-/// w_j = -k theta_j and u_k = -k (theta_k - theta_{k-d}), the law of DelayedFeedbackController.
-/// @throws InvalidArgument for an invalid loop, a size mismatch or d < 1.
-Eigen::MatrixXd lifted_loop_matrix(const DelayLoop& loop, const ZohDiscretization& zoh, int d);
+/// The lifted closed-loop matrix L (n + d + c square) of z_k = [x_k; w_{k-1}; ...; w_{k-d};
+/// v_{k-1}; ...; v_{k-c}] with w_j = h^T x_j, the command v_k = -f^T x_k - w_{k-d} and the
+/// applied torque u_k = v_{k-c} (c = 0: u_k = v_k): z_{k+1} = L z_k (Eq. (D14), (D15)). For
+/// DFS, w_j = -k theta_j and v_k = -k (theta_k - theta_{k-d}), the law of
+/// DelayedFeedbackController; c is the loop's computation delay (Actuator::delay_samples).
+/// @throws InvalidArgument for an invalid loop, a size mismatch, d < 1 or c < 0.
+Eigen::MatrixXd lifted_loop_matrix(const DelayLoop& loop, const ZohDiscretization& zoh, int d,
+                                   int c = 0);
 
 struct SampledOptions {
   double rate_hz = 1000.0;  ///< fs, Hz
@@ -35,11 +38,14 @@ struct SampledOptions {
   /// first stable run, at most max(d + 1, 4 fs tau_1 + 10) and 1000 (tau_1: the first
   /// destabilising critical delay of the continuous loop).
   int max_delay_samples = 0;
+  /// c, whole periods between measurement and actuation (Eq. (D15)); 0: none, as the paper.
+  int computation_delay_samples = 0;
 };
 
 struct SampledLoopResult {
   double rate_hz = 0.0;
   int delay_samples = 0;  ///< d analysed
+  int computation_delay_samples = 0;  ///< c analysed
   /// Eigenvalues of L without the persistent eigenvalue z = 1 (deflated), by decreasing |z|.
   Eigen::VectorXcd eigenvalues;
   double spectral_radius = 0.0;   ///< max |z| over `eigenvalues`
@@ -62,6 +68,7 @@ SampledLoopResult analyze_sampled_loop(const DelayLoop& loop, int delay_samples,
                                        const SampledOptions& options = {});
 
 /// Spectral radius of L without the persistent z = 1 (the number the scan and the charts use).
-double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& zoh, int d);
+double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& zoh, int d,
+                               int c = 0);
 
 }  // namespace flexarm
