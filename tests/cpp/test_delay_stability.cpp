@@ -108,6 +108,56 @@ TEST(DelayStability, DampedOscillatorMatchesTheQuadraticInOmegaSquared) {
   }
 }
 
+TEST(DelayStability, TangentialContactFromBelowChangesNoCount) {
+  // x'' + x' + x + c x(t - tau) = 0 with c = sqrt(3)/2: |P(jw)|^2 - c^2 = (w^2 - 1/2)^2, a
+  // double root at w0 = 1/sqrt(2). |G| = c/|P| <= 1 touches 1 there: at tau_k = (beta + 2 pi
+  // k) / w0 a root pair touches the axis at j w0 and goes back; stable for every other delay.
+  const double c = std::sqrt(3.0) / 2, w0 = 1.0 / std::sqrt(2.0);
+  const auto loop = from({1.0, 1.0, 1.0}, {c});
+  const auto r = flexarm::analyze_crossings(loop, {30.0});
+  ASSERT_EQ(r.crossings.size(), 1u);
+  EXPECT_NEAR(r.crossings[0].omega, w0, 1e-6 * w0);
+  EXPECT_EQ(r.crossings[0].direction, 0);
+  ASSERT_EQ(r.stable_intervals.size(), 1u);
+  EXPECT_EQ(r.stable_intervals[0].lower, 0.0);
+  EXPECT_EQ(r.stable_intervals[0].upper, kInf);
+  // e^{-j beta} = -P(j w0) / c
+  const cd P(1.0 - w0 * w0, w0);
+  double beta = -std::arg(-P / c);
+  if (beta < 0) beta += 2 * kPi;
+  const double tau0 = beta / w0;
+  EXPECT_NEAR(r.crossings[0].delays[0], tau0, 1e-5 * tau0);
+  // the roots: on the axis at j w0 at tau0 (to the accuracy of the touching frequency), left
+  // of it on either side
+  const double at = flexarm::rightmost_roots(loop, tau0).spectral_abscissa;
+  EXPECT_NEAR(at, 0.0, 1e-5);
+  EXPECT_LT(flexarm::rightmost_roots(loop, 0.8 * tau0).spectral_abscissa, -1e-3);
+  EXPECT_LT(flexarm::rightmost_roots(loop, 1.2 * tau0).spectral_abscissa, -1e-3);
+}
+
+TEST(DelayStability, TangentialContactBesideACrossingKeepsTheCrossingResult) {
+  // P = s^3 + 1.5 s^2 + 2.25 s + 1.1875, Q = q0 with q0^2 = 1.1875^2 + 1/4:
+  // |P(jw)|^2 - q0^2 = (u - 1)^2 (u - 1/4), u = w^2: a crossing at w = 1/2 (|G| falls through
+  // 1: destabilising) and a touch at w = 1. Stable up to the first critical delay of w = 1/2.
+  const double q0 = std::sqrt(1.1875 * 1.1875 + 0.25);
+  const auto loop = from({1.0, 1.5, 2.25, 1.1875}, {q0});
+  const auto r = flexarm::analyze_crossings(loop, {40.0});
+  ASSERT_EQ(r.crossings.size(), 2u);
+  EXPECT_NEAR(r.crossings[0].omega, 1.0, 1e-6);
+  EXPECT_EQ(r.crossings[0].direction, 0);
+  EXPECT_NEAR(r.crossings[1].omega, 0.5, 1e-13);
+  EXPECT_EQ(r.crossings[1].direction, 1);
+  const double w = 0.5;
+  const cd P(1.1875 - 1.5 * w * w, 2.25 * w - w * w * w);
+  double beta = -std::arg(-P / q0);
+  if (beta < 0) beta += 2 * kPi;
+  ASSERT_EQ(r.stable_intervals.size(), 1u);
+  EXPECT_EQ(r.stable_intervals[0].lower, 0.0);
+  EXPECT_NEAR(r.stable_intervals[0].upper, beta / w, 1e-12 * beta / w);
+  EXPECT_LT(flexarm::rightmost_roots(loop, 0.9 * beta / w).spectral_abscissa, 0.0);
+  EXPECT_GT(flexarm::rightmost_roots(loop, 1.1 * beta / w).spectral_abscissa, 0.0);
+}
+
 TEST(DelayStability, UndampedOscillatorStartsUnstableAndHasAStabilityWindow) {
   // x'' + w0^2 x + g x(t - tau) = 0, 0 < g < w0^2: at tau = 0 the roots are on the axis at
   // w+ = sqrt(w0^2 + g) and move right for tau > 0; the pair at w- = sqrt(w0^2 - g) returns at

@@ -79,11 +79,23 @@ std::vector<RawCrossing> crossing_frequencies(const PreparedLoop& p, double axis
     found.push_back(w);
   }
   std::sort(found.begin(), found.end(), std::greater<double>());
+  // Points within kCluster of each other are one root of |P|^2 - |Q|^2 (a double root gives
+  // two Hamiltonian eigenvalues, polished to nearly the same w). Whether |G| crosses 1 there
+  // is read from the sign of log|G| on either side (Sec. 2.2): a double root touches.
+  constexpr double kCluster = 1e-5;
   std::vector<RawCrossing> out;
-  for (double w : found) {
-    if (!out.empty() && std::abs(out.back().omega - w) <= 1e-9 * w) continue;
+  for (std::size_t i = 0; i < found.size();) {
+    std::size_t j = i;
+    double sum = 0.0;
+    while (j < found.size() && found[i] - found[j] <= kCluster * found[i]) sum += found[j++];
+    const double w = sum / static_cast<double>(j - i);
+    i = j;
     RawCrossing c;
     c.omega = w;
+    const TransferValue below = transfer(p, {0.0, w * (1.0 - kCluster)});
+    const TransferValue above = transfer(p, {0.0, w * (1.0 + kCluster)});
+    const double phi_below = std::log(std::abs(below.g)), phi_above = std::log(std::abs(above.g));
+    const bool touches = (phi_below > 0.0) == (phi_above > 0.0);
     const TransferValue t = transfer(p, {0.0, w});
     // Eq. (14): e^{-j beta} = -1 / G(jw) with |G| = 1, so beta = arg(-G(jw)).
     double beta = std::arg(-t.g);
@@ -91,8 +103,8 @@ std::vector<RawCrossing> crossing_frequencies(const PreparedLoop& p, double axis
     if (beta >= 2.0 * kPi - 1e-9 || beta < 1e-9) beta = 0.0;  // on the axis at tau = 0
     c.beta = beta;
     c.z = t.dg / t.g;
-    const double y = c.z.imag();
-    c.direction = std::abs(y) * w <= 1e-9 ? 0 : (y > 0.0 ? 1 : -1);
+    // |G| falling through 1 as w grows is destabilising (Eq. (D8): sign Im(G'/G))
+    c.direction = touches ? 0 : (phi_above < phi_below ? 1 : -1);
     out.push_back(c);
   }
   return out;
