@@ -73,13 +73,16 @@ payload_inertia : float
   m.def("clamped_free_eigenvalue", &clamped_free_eigenvalue, py::arg("i"),
         R"doc(i-th root beta_i L of 1 + cos(b) cosh(b) = 0 (i >= 1).)doc");
 
-  py::class_<Damping>(m, "Damping", "Rayleigh damping D = alpha M + beta K.")
+  py::class_<Damping>(m, "Damping", "The damping matrix: Rayleigh D = alpha M + beta K, or modal.")
       .def_static("rayleigh", &Damping::rayleigh, py::arg("alpha"), py::arg("beta"),
                   "alpha (1/s) and beta (s) given directly.")
       .def_static("stiffness_ratio", &Damping::stiffness_ratio, py::arg("zeta1"),
                   "alpha = 0; beta so that flexible mode 1 has damping ratio zeta1.")
       .def_static("modal_ratios", &Damping::modal_ratios, py::arg("zeta1"), py::arg("zeta2"),
-                  "alpha, beta so that flexible modes 1 and 2 have zeta1, zeta2.");
+                  "alpha, beta so that flexible modes 1 and 2 have zeta1, zeta2.")
+      .def_static("modal", &Damping::modal, py::arg("ratios"),
+                  "Modal damping: flexible mode i has damping ratio ratios[i] (one per mode, "
+                  "or one for every mode), the rigid mode none (docs/theory.md, Eq. (3.7)).");
 
   py::class_<AmmModel>(m, "AmmModel", R"doc(
 Assumed-mode model of the flexible arm (paper Eq. (3)-(7)).

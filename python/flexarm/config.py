@@ -85,17 +85,21 @@ class BeamTable:
 
 @dataclass(frozen=True)
 class DampingTable:
-    """``[model.damping]``: Rayleigh damping D = alpha M + beta K."""
+    """``[model.damping]``: Rayleigh damping D = alpha M + beta K, or modal damping (one
+    ratio per flexible mode, the rigid mode undamped; docs/theory.md, Eq. (3.7))."""
 
     kind: str = param(
         "stiffness_ratio",
-        "how the coefficients are given",
-        choices=("stiffness_ratio", "modal_ratios", "rayleigh"),
+        "how the damping is given",
+        choices=("stiffness_ratio", "modal_ratios", "rayleigh", "modal"),
     )
     zeta1: float = param(0.01, "damping ratio of flexible mode 1 (stiffness_ratio, modal_ratios)")
     zeta2: float = param(0.01, "damping ratio of flexible mode 2 (modal_ratios)")
     alpha: float = param(0.0, "1/s (rayleigh)")
     beta: float = param(0.0, "s (rayleigh)")
+    ratios: tuple[float, ...] = param(
+        (0.01,), "damping ratio of each flexible mode, or one for every mode (modal)"
+    )
 
 
 @dataclass(frozen=True)
@@ -475,6 +479,8 @@ class Scenario:
             return _core.Damping.rayleigh(d.alpha, d.beta)
         if d.kind == "modal_ratios":
             return _core.Damping.modal_ratios(d.zeta1, d.zeta2)
+        if d.kind == "modal":
+            return _core.Damping.modal(np.asarray(d.ratios, dtype=float))
         return _core.Damping.stiffness_ratio(d.zeta1)
 
     @cached_property

@@ -93,8 +93,9 @@ TEST(AmmModel, PayloadEntersAsPointMassAndRotaryInertia) {
 }
 
 TEST(AmmModel, DampingRatiosAreRecoveredFromTheEigenvaluesOfA) {
-  for (const Damping& damping : {Damping::stiffness_ratio(0.02), Damping::modal_ratios(0.01, 0.02),
-                                 Damping::rayleigh(0.5, 1e-4)}) {
+  for (const Damping& damping :
+       {Damping::stiffness_ratio(0.02), Damping::modal_ratios(0.01, 0.02),
+        Damping::rayleigh(0.5, 1e-4), Damping::modal(Eigen::Vector3d(0.01, 0.03, 0.005))}) {
     const AmmModel model = paper_model(3, damping);
     const Eigen::VectorXcd lambda = model.state_space().A.eigenvalues();
     const Eigen::VectorXd expected = model.damping_ratios();
@@ -118,7 +119,37 @@ TEST(AmmModel, DampingRatiosAreRecoveredFromTheEigenvaluesOfA) {
   EXPECT_NEAR(stiff.damping_ratios()(0), 0.01, 1e-14);
 }
 
+TEST(AmmModel, ModalDampingGivesEachModeItsRatioAndLeavesTheRigidModeFree) {
+  const Eigen::VectorXd given = (Eigen::VectorXd(5) << 0.01, 0.02, 0.005, 0.01, 0.04).finished();
+  const AmmModel model = paper_model(5, Damping::modal(given));
+  EXPECT_EQ(model.damping_ratios(), given);
+  EXPECT_EQ(model.rayleigh_alpha(), 0.0);
+  // no damping force on a rigid rotation (D e_1 = 0) and D symmetric positive semi-definite
+  EXPECT_LT(model.damping().col(0).cwiseAbs().maxCoeff(), 1e-12 * model.damping().norm());
+  EXPECT_TRUE(model.damping().isApprox(model.damping().transpose(), 1e-15));
+  // the eigenvalues of A: a double zero and -zeta w +- j w sqrt(1 - zeta^2) per mode
+  const Eigen::VectorXcd lambda = model.state_space().A.eigenvalues();
+  int near_zero = 0;
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) near_zero += std::abs(lambda(k)) < 1e-6 ? 1 : 0;
+  EXPECT_EQ(near_zero, 2);
+  for (int i = 0; i < 5; ++i) {
+    const double w = model.natural_frequencies()(i), z = given(i);
+    const std::complex<double> expected(-z * w, w * std::sqrt(1 - z * z));
+    double best = 1e300;
+    for (Eigen::Index k = 0; k < lambda.size(); ++k) best = std::min(best, std::abs(lambda(k) - expected));
+    EXPECT_LT(best, 1e-8 * w) << "mode " << i + 1;
+  }
+  // one ratio for every mode
+  const AmmModel one = paper_model(3, Damping::modal(Eigen::VectorXd::Constant(1, 0.02)));
+  EXPECT_EQ(one.damping_ratios(), Eigen::VectorXd::Constant(3, 0.02));
+}
+
 TEST(AmmModel, RejectsBadDamping) {
+  EXPECT_THROW(paper_model(3, Damping::modal(Eigen::Vector2d(0.01, 0.01))),
+               flexarm::InvalidArgument);
+  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::VectorXd())), flexarm::InvalidArgument);
+  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::Vector2d(0.01, 1.0))), flexarm::InvalidArgument);
+  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::Vector2d(0.01, NAN))), flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::stiffness_ratio(-0.1)), flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::stiffness_ratio(NAN)), flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::rayleigh(-1, 0)), flexarm::InvalidArgument);

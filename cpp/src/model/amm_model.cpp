@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <string>
 
 #include "flexarm/core/error.hpp"
 #include "flexarm/core/limits.hpp"
@@ -54,16 +55,18 @@ AmmModel::AmmModel(const BeamParameters& beam, const AmmOptions& options)
     stiffness_(i + 1, i + 1) = beam.flexural_rigidity() * std::pow(modes_.beta(i), 4) * gram(i);
   }
 
-  // Undamped frequencies: K v = w^2 M v; the first eigenvalue is the rigid-body mode.
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(stiffness_, mass_,
-                                                                Eigen::EigenvaluesOnly);
+  // Undamped frequencies: K v = w^2 M v; the first eigenvalue is the rigid-body mode. The
+  // mass-normalised modes V (V^T M V = I) build modal damping (Eq. (3.7)).
+  const Damping& d = options.damping;
+  const bool modal = d.kind == Damping::Kind::Modal;
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(
+      stiffness_, mass_, modal ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
   if (eig.info() != Eigen::Success) {
     throw NumericalError("the generalised eigenproblem K v = w^2 M v did not converge");
   }
   omega_ = eig.eigenvalues().tail(n).cwiseMax(0.0).cwiseSqrt();
 
-  // Eq. (3.6): Rayleigh coefficients.
-  const Damping& d = options.damping;
+  // Eq. (3.6): Rayleigh coefficients; Eq. (3.7): modal damping.
   switch (d.kind) {
     case Damping::Kind::Rayleigh:
       detail::require_non_negative("damping.alpha", d.alpha);
@@ -96,8 +99,27 @@ AmmModel::AmmModel(const BeamParameters& beam, const AmmOptions& options)
       }
       break;
     }
+    case Damping::Kind::Modal: {
+      if (d.ratios.size() != 1 && d.ratios.size() != n) {
+        throw InvalidArgument("damping.ratios must have one damping ratio per flexible mode (" +
+                              std::to_string(n) + ") or a single one for every mode, got " +
+                              std::to_string(d.ratios.size()));
+      }
+      for (Eigen::Index i = 0; i < d.ratios.size(); ++i) check_ratio("damping.ratios", d.ratios(i));
+      zeta_ = d.ratios.size() == 1 ? Eigen::VectorXd::Constant(n, d.ratios(0)) : d.ratios;
+      break;
+    }
   }
-  damping_ = alpha_ * mass_ + beta_ * stiffness_;
+  if (modal) {
+    // D = M V_f diag(2 zeta_i w_i) V_f^T M: V^T D V = diag(0, 2 zeta_i w_i), the rigid mode
+    // (the first column, w = 0) undamped.
+    const Eigen::MatrixXd MV = mass_ * eig.eigenvectors().rightCols(n);
+    damping_ = MV * (2.0 * zeta_.array() * omega_.array()).matrix().asDiagonal() * MV.transpose();
+    damping_ = 0.5 * (damping_ + damping_.transpose());
+  } else {
+    damping_ = alpha_ * mass_ + beta_ * stiffness_;
+    zeta_ = alpha_ / (2.0 * omega_.array()) + beta_ * omega_.array() / 2.0;
+  }
 
   // Paper Eq. (7).
   const int nc = n + 1;
@@ -118,10 +140,6 @@ AmmModel::AmmModel(const BeamParameters& beam, const AmmOptions& options)
   ss_.C(static_cast<int>(Output::TipDisplacement), 0) = L;
   ss_.C.block(static_cast<int>(Output::TipDisplacement), 1, 1, n) = tip.transpose();
   ss_.D.setZero(kNumOutputs, 1);
-}
-
-Eigen::VectorXd AmmModel::damping_ratios() const {
-  return alpha_ / (2.0 * omega_.array()) + beta_ * omega_.array() / 2.0;
 }
 
 }  // namespace flexarm
