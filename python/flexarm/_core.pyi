@@ -162,12 +162,17 @@ class ModeNormalization:
         ...
 class Damping:
     """
-    Rayleigh damping D = alpha M + beta K.
+    The damping matrix: Rayleigh D = alpha M + beta K, or modal.
     """
     @staticmethod
     def modal_ratios(zeta1: typing.SupportsFloat | typing.SupportsIndex, zeta2: typing.SupportsFloat | typing.SupportsIndex) -> Damping:
         """
         alpha, beta so that flexible modes 1 and 2 have zeta1, zeta2.
+        """
+    @staticmethod
+    def modal(ratios: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> Damping:
+        """
+        Modal damping: flexible mode i has damping ratio ratios[i] (one per mode, or one for every mode), the rigid mode none (docs/theory.md, Eq. (3.7)).
         """
     @staticmethod
     def rayleigh(alpha: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex) -> Damping:
@@ -956,6 +961,9 @@ class SampledLoopResult:
     The sampled loop (docs, Sec. 5).
     """
     @property
+    def computation_delay_samples(self) -> int:
+        ...
+    @property
     def delay_samples(self) -> int:
         ...
     @property
@@ -1244,7 +1252,7 @@ def analyze_delay_stability(loop: DelayLoop, tau: typing.SupportsFloat | typing.
     -------
     DelayStabilityResult
     """
-def analyze_sampled_loop(loop: DelayLoop, d: typing.SupportsInt | typing.SupportsIndex, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, max_delay_samples: typing.SupportsInt | typing.SupportsIndex = 0) -> SampledLoopResult:
+def analyze_sampled_loop(loop: DelayLoop, d: typing.SupportsInt | typing.SupportsIndex, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, max_delay_samples: typing.SupportsInt | typing.SupportsIndex = 0, computation_delay_samples: typing.SupportsInt | typing.SupportsIndex = 0) -> SampledLoopResult:
     """
     The sampled loop at d samples and the scan for the largest stable delay.
     
@@ -1257,6 +1265,8 @@ def analyze_sampled_loop(loop: DelayLoop, d: typing.SupportsInt | typing.Support
         Sampling rate, Hz.
     max_delay_samples : int
         Scan limit (0: automatic).
+    computation_delay_samples : int
+        c, samples between measurement and actuation (Eq. (D15)); 0: none.
     
     Returns
     -------
@@ -1446,9 +1456,10 @@ def frequency_determinant(b: typing.SupportsFloat | typing.SupportsIndex, hub_ra
     -------
     float
     """
-def lifted_loop_matrix(loop: DelayLoop, zoh: ZohDiscretization, d: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def lifted_loop_matrix(loop: DelayLoop, zoh: ZohDiscretization, d: typing.SupportsInt | typing.SupportsIndex, c: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
-    Lifted closed-loop matrix of the sampled loop with d samples of delay (Eq. (D14)).
+    Lifted closed-loop matrix of the sampled loop with d samples of delay (Eq. (D14)) and c
+    samples of computation delay (Eq. (D15)).
     
     Parameters
     ----------
@@ -1456,10 +1467,12 @@ def lifted_loop_matrix(loop: DelayLoop, zoh: ZohDiscretization, d: typing.Suppor
     zoh : ZohDiscretization
     d : int
         Delay, samples, >= 1.
+    c : int
+        Computation delay, samples, >= 0: the command computed at t_k is applied from t_(k+c).
     
     Returns
     -------
-    ndarray, (n + d, n + d)
+    ndarray, (n + d + c, n + d + c)
     """
 def newton_root(loop: DelayLoop, s0: complex | typing.SupportsComplex | typing.SupportsFloat | typing.SupportsIndex, tau: typing.SupportsFloat | typing.SupportsIndex, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 40) -> CharacteristicRoot:
     """
@@ -1541,7 +1554,7 @@ def rk4_stability(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 
         'fastest_eigenvalue' (max |lambda|, rad/s), 'step' (h, s), 'amplification'
         (max |R(lambda h)|), 'stable' (bool), 'min_substeps' (smallest stable count at rate_hz).
     """
-def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
+def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, quantization: dict[str, float] | None = None, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., actuator_delay_samples: typing.SupportsInt = 0, sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
     """
     Sampled-data closed loop: the plant integrated by RK4 or CVODE, control held over each period.
     

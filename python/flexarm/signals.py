@@ -1,5 +1,9 @@
 """The scenario's loop signals: ``[reference]``, ``[disturbance]``, ``[noise]``, ``[actuator]``.
 
+``[noise]`` also holds the encoder's resolution (``hub_angle_counts_per_rev``: the hub angle
+read in steps of 2 pi / counts) and ``[actuator]`` the computation delay (``delay_samples``:
+the command computed at t_k is applied from t_(k+d)); docs/delay-stability.md, Sec. 9.
+
 Each table is a frozen dataclass read by :func:`flexarm.schema.read_table`, like every other
 scenario table; :func:`loop_signals` turns them into the keyword arguments of
 ``_core.simulate`` (or the signals entry of a ``_core.simulate_batch`` item): one sample per
@@ -28,6 +32,7 @@ __all__ = [
     "DisturbanceTable",
     "NoiseTable",
     "ReferenceTable",
+    "hub_angle_step",
     "loop_signals",
     "reference_profile",
     "sample_times",
@@ -92,6 +97,13 @@ class NoiseTable:
     tip_deflection: float = param(0.0, "m", lo=0.0)
     root_strain: float = param(0.0, "strain (dimensionless)", lo=0.0)
     tip_acceleration: float = param(0.0, "m/s^2", lo=0.0)
+    hub_angle_counts_per_rev: int = param(
+        0,
+        "encoder counts per revolution: the hub angle read in steps of 2 pi / counts, rad "
+        "(0: not quantised)",
+        lo=0,
+        hi=1_000_000_000,
+    )
 
     def std(self) -> dict[str, float]:
         """Sensor name -> standard deviation, the non-zero ones."""
@@ -104,6 +116,17 @@ class ActuatorTable:
 
     saturation: float = param(0.0, "|u| limit, N m (0: none)", lo=0.0)
     rate_limit: float = param(0.0, "|du/dt| limit, N m/s (0: none)", lo=0.0)
+    delay_samples: int = param(
+        0,
+        "computation delay: control periods between measurement and actuation (0: none)",
+        lo=0,
+        hi=_core.limits.MAX_DELAY_SAMPLES,
+    )
+
+
+def hub_angle_step(counts_per_rev: int) -> float:
+    """The encoder's quantisation step of the hub angle, 2 pi / counts, rad (0: none)."""
+    return 0.0 if counts_per_rev == 0 else 2.0 * math.pi / counts_per_rev
 
 
 def sample_times(rate_hz: float, duration_s: float) -> np.ndarray:
@@ -159,9 +182,13 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     if std:
         out["noise_std"] = std
         out["noise_seed"] = tables.noise.seed
+    if tables.noise.hub_angle_counts_per_rev > 0:
+        out["quantization"] = {"hub_angle": hub_angle_step(tables.noise.hub_angle_counts_per_rev)}
     a = tables.actuator
     if a.saturation > 0.0:
         out["saturation"] = a.saturation
     if a.rate_limit > 0.0:
         out["rate_limit"] = a.rate_limit
+    if a.delay_samples > 0:
+        out["actuator_delay_samples"] = a.delay_samples
     return out

@@ -242,12 +242,21 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
     """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
     sampled loop is one matrix: PD and state feedback (eig(Phi - Gamma K), Phi and Gamma the
     exact zero-order hold) and DFS (the lifted loop, its persistent root z = 1 left out).
-    None for the others (open loop, saturation, sums), whose loop is not judged here."""
+    None for the others (open loop, saturation, sums), whose loop is not judged here, and for
+    PD and state feedback under a computation delay (``[actuator] delay_samples``)."""
     model = scenario.model
+    computation_delay = scenario.tables.actuator.delay_samples
     if isinstance(controller, _core.DelayedFeedbackController):
         loop = _core.dfs_delay_loop(model, controller.gain)
-        result = _core.analyze_sampled_loop(loop, controller.delay_samples, scenario.rate_hz)
+        result = _core.analyze_sampled_loop(
+            loop,
+            controller.delay_samples,
+            scenario.rate_hz,
+            computation_delay_samples=computation_delay,
+        )
         return float(result.spectral_radius)
+    if computation_delay > 0:
+        return None
     if isinstance(controller, _core.StateFeedbackController):
         K = np.asarray(controller.gain, dtype=float).ravel()
     elif isinstance(controller, _core.PdController):

@@ -211,6 +211,7 @@ class DelayStability:
             out["sampled"] = {
                 "rate_hz": s.rate_hz,
                 "delay_samples": s.delay_samples,
+                "computation_delay_samples": s.computation_delay_samples,
                 "spectral_radius": s.spectral_radius,
                 "stable": s.stable,
                 "max_stable_delay_samples": s.max_stable_delay_samples,
@@ -330,9 +331,15 @@ def _delay_samples(loop: Any, tau: float, rate_hz: float) -> int:
     return d
 
 
-def _sampled(loop: Any, d: int, rate_hz: float, max_delay_samples: int) -> Any:
+def _sampled(loop: Any, d: int, rate_hz: float, max_delay_samples: int, c: int) -> Any:
     return call_interruptibly(
-        "sampled-loop analysis", _core.analyze_sampled_loop, loop, d, rate_hz, max_delay_samples
+        "sampled-loop analysis",
+        _core.analyze_sampled_loop,
+        loop,
+        d,
+        rate_hz,
+        max_delay_samples,
+        computation_delay_samples=c,
     )
 
 
@@ -376,6 +383,7 @@ def delay_stability(
     roots: int = 6,
     nodes: int = 0,
     max_delay_samples: int = 0,
+    computation_delay_samples: int = 0,
 ) -> DelayStability:
     """Stability of the model's delayed hub-angle feedback loop as a function of the delay.
 
@@ -401,6 +409,10 @@ def delay_stability(
         Chebyshev collocation nodes (0: automatic).
     max_delay_samples : int
         Limit of the scan for the largest stable sampled delay (0: automatic).
+    computation_delay_samples : int
+        Samples between measurement and actuation in the sampled loop (the scenario's
+        ``[actuator] delay_samples``; docs/delay-stability.md, Eq. (D15)); the continuous
+        analysis is of the loop without it.
 
     Returns
     -------
@@ -420,9 +432,18 @@ def delay_stability(
         fs = float(check_number("rate_hz", rate_hz, lo=0.0, lo_open=True))
         scan = int(check_number("max_delay_samples", max_delay_samples, integer=True, lo=0))
         _LIMITS.check_delay_scan(float(scan), loop.size)
+        c = int(
+            check_number(
+                "computation_delay_samples",
+                computation_delay_samples,
+                integer=True,
+                lo=0,
+                hi=_LIMITS.MAX_DELAY_SAMPLES,
+            )
+        )
         d = _delay_samples(loop, _delay(tau), fs)
     t, result = _analyze(loop, tau, tau_max, roots, nodes)
-    sampled_result = None if d is None else _sampled(loop, d, fs, scan)
+    sampled_result = None if d is None else _sampled(loop, d, fs, scan, c)
     return DelayStability(result, t, sampled_result, law, *_coefficients(result))
 
 
