@@ -36,7 +36,8 @@ def test_every_section_shares_the_context_computations(monkeypatch):
             continue  # they share nothing with the others (and take the longest)
         builder(ctx)
     assert calls["welch"] == len(PAPER_CONTROLLERS)  # one PSD per run
-    assert calls["analyze_delay_stability"] == 1
+    # the scenario's DFS loop, and the modal-damping model of the realism cases (another model)
+    assert calls["analyze_delay_stability"] == 2
     assert calls["solve_care"] == 1
     # and the cached results are the ones the sections read
     assert ctx.dfs_stability is ctx.dfs_stability

@@ -7,6 +7,7 @@ import math
 from typing import Any
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
+from flexarm.dfs_realism import RealismCase, dfs_realism
 from flexarm.stability import DelayStability, delay_stability
 
 HELP = (
@@ -35,6 +36,12 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--roots", type=int, default=6, metavar="N", help="rightmost roots shown")
     parser.add_argument("--no-sampled", action="store_true", help="skip the sampled-loop analysis")
+    parser.add_argument(
+        "--realism",
+        action="store_true",
+        help="whether the DFS point stays stable under a computation delay, modal damping, "
+        "encoder quantisation and a constant torque (docs/delay-stability.md, Sec. 9)",
+    )
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
@@ -127,9 +134,14 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
     s = r.sampled
     if s is None:
         return
+    late = (
+        f", computation delay {s.computation_delay_samples} sample(s)"
+        if s.computation_delay_samples
+        else ""
+    )
     print(
-        f"\nsampled loop (zero-order hold at {s.rate_hz:g} Hz, delay {s.delay_samples} samples, "
-        "exact discretisation; the persistent z = 1 left out)"
+        f"\nsampled loop (zero-order hold at {s.rate_hz:g} Hz, delay {s.delay_samples} samples"
+        f"{late}, exact discretisation; the persistent z = 1 left out)"
     )
     print(f"  spectral radius {s.spectral_radius:.8f}: {'stable' if s.stable else 'UNSTABLE'}")
     bound = (
@@ -152,11 +164,39 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
         )
 
 
+def print_realism(cases: tuple[RealismCase, ...], k: float, tau: float) -> None:
+    print(f"How real is the DFS result? k = {k:g} N m/rad, tau = {tau * 1e3:g} ms under:")
+    for c in cases:
+        verdict = {True: "STAYS STABLE", False: "UNSTABLE", None: "-"}[c.stable]
+        print(f"\n{c.option}: {c.setting}\n  {verdict}: {c.margin}")
+    band = next((c for c in cases if c.option == "modal damping"), None)
+    if band is not None:
+        print(
+            "\n  DFS damping per mode (first order, from the phase w tau of the DFS term; "
+            f"negative between {band.values['band_hz'][0]:g} and {band.values['band_hz'][1]:g} Hz)"
+        )
+        print(f"  {'mode':>4} {'f (Hz)':>9} {'w tau (rad)':>11} {'added zeta':>11}")
+        for i, m in enumerate(band.values["band"], start=1):
+            print(
+                f"  {i:>4} {m['frequency_hz']:>9.4g} {m['phase_rad']:>11.4f} "
+                f"{m['added_damping_ratio']:>+11.3e}"
+            )
+
+
 def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args, **{"simulation.rate_hz": args.rate})
     dfs = scenario.section("controllers")["dfs"]
     k = dfs["k"] if args.k is None else args.k
     tau = dfs["tau_s"] if args.tau is None else args.tau
+    if args.realism:
+        # the cases simulate the DFS controller: --k and --tau become its table's values
+        point = scenario.with_overrides({"controllers.dfs.k": k, "controllers.dfs.tau_s": tau})
+        cases = dfs_realism(point)
+        if args.json:
+            emit_json({"k": k, "tau_s": tau, "cases": [c.to_dict() for c in cases]})
+        else:
+            print_realism(cases, k, tau)
+        return 0
     model = scenario.model
     r = delay_stability(
         model,
@@ -166,6 +206,7 @@ def run(args: argparse.Namespace) -> int:
         sampled=not args.no_sampled,
         tau_max=args.tau_max,
         roots=args.roots,
+        computation_delay_samples=scenario.tables.actuator.delay_samples,
     )
     if args.json:
         out: dict[str, Any] = r.to_dict()

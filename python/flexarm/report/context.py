@@ -74,7 +74,12 @@ class ReportContext:
         dfs = s.tables.controllers["dfs"]
         self.progress("  DFS stability analysis")
         return delay_stability(
-            s.model, k=dfs.k, tau=dfs.tau_s, rate_hz=s.rate_hz, tau_max=CHART_DELAYS_S[-1]
+            s.model,
+            k=dfs.k,
+            tau=dfs.tau_s,
+            rate_hz=s.rate_hz,
+            tau_max=CHART_DELAYS_S[-1],
+            computation_delay_samples=s.tables.actuator.delay_samples,
         )
 
     @cached_property

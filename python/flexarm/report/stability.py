@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from flexarm.dfs_realism import COMMAND as REALISM_COMMAND
+from flexarm.dfs_realism import dfs_realism
 from flexarm.report.context import CHART_DELAYS_S, ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
 from flexarm.report.figures import chart_figure, roots_figure
@@ -147,9 +149,34 @@ def stability_section(ctx: ReportContext) -> Section:
             "dashed: the critical delays of the crossing analysis; dotted: the scenario's τ.",
         ),
     ]
+    ctx.progress("  DFS realism cases")
+    realism = dfs_realism(s)
+    verdicts = {True: "stays stable", False: "**unstable**", None: "—"}
+    blocks += [
+        Paragraph(
+            "**How real is the DFS result?** The margin above rests on assumptions a "
+            "practitioner would not make: no computation delay between measurement and "
+            "actuation, an exact hub-angle reading, stiffness-proportional damping (which "
+            "damps the high modes ever more) and no load on the hub. Each case below changes "
+            "one scenario option at the paper's point (docs/delay-stability.md, Sec. 9); "
+            f"`{REALISM_COMMAND}` prints the same."
+        ),
+        Table(
+            ["option", "setting", "paper's point", "margin"],
+            [[c.option, f"`{c.setting}`", verdicts[c.stable], c.margin] for c in realism],
+            "The paper's DFS point under each realism option. Quantisation, a constant torque "
+            "and the rest angle are not stability questions: their rows give the residual "
+            "vibration, the drift rate v = d / (k τ) and θ∞ = θ(0) + H(0) / (k τ) against "
+            "simulation.",
+        ),
+    ]
     return Section(
         "dfs_stability",
         "DFS stability against the delay (paper Sec. 4.1)",
         blocks,
-        {"dfs_stability": r.to_dict(), "paper_point_confirmed": stable_both},
+        {
+            "dfs_stability": r.to_dict(),
+            "paper_point_confirmed": stable_both,
+            "dfs_realism": [c.to_dict() for c in realism],
+        },
     )
