@@ -63,12 +63,15 @@ Eigen::VectorXd optional_signal(const py::object& value) {
 /// The signals from the keyword arguments (or a batch item's dict of them).
 Signals make_signals(const py::object& reference, const py::object& reference_rate,
                      const py::object& torque_disturbance, const py::object& tip_force,
-                     const py::object& noise_std, std::uint64_t noise_seed,
-                     const py::object& quantization, double saturation, double rate_limit,
-                     long long actuator_delay_samples, const py::object& sensors) {
+                     const py::object& noise_std, std::uint64_t noise_seed, double saturation,
+                     double rate_limit, const py::object& sensors,
+                     const py::object& reference_acceleration, const py::object& shaper_weights,
+                     const py::object& quantization, long long actuator_delay_samples) {
   Signals s;
   s.reference = optional_signal(reference);
   s.reference_rate = optional_signal(reference_rate);
+  s.reference_acceleration = optional_signal(reference_acceleration);
+  s.shaper_weights = optional_signal(shaper_weights);
   s.torque_disturbance = optional_signal(torque_disturbance);
   s.tip_force = optional_signal(tip_force);
   if (!noise_std.is_none()) {
@@ -99,19 +102,20 @@ Signals make_signals(const py::object& reference, const py::object& reference_ra
 }
 
 Signals signals_from_dict(const py::dict& d) {
-  static const char* const keys[] = {
-      "reference",    "reference_rate", "torque_disturbance",     "tip_force", "noise_std",
-      "noise_seed",   "quantization",   "saturation",             "rate_limit",
-      "actuator_delay_samples",         "sensors"};
+  static const char* const keys[] = {"reference",  "reference_rate", "torque_disturbance",
+                                     "tip_force",  "noise_std",      "noise_seed",
+                                     "saturation", "rate_limit",     "sensors",
+                                     "reference_acceleration",       "shaper_weights",
+                                     "quantization", "actuator_delay_samples"};
   for (const auto& [key, value] : d) {
     const std::string k = key.cast<std::string>();
     bool known = false;
     for (const char* name : keys) known = known || k == name;
     if (!known) {
       throw InvalidArgument("unknown signal '" + k + "'; allowed: reference, reference_rate, "
-                            "torque_disturbance, tip_force, noise_std, noise_seed, "
-                            "quantization, saturation, rate_limit, actuator_delay_samples, "
-                            "sensors");
+                            "torque_disturbance, tip_force, noise_std, noise_seed, saturation, "
+                            "rate_limit, sensors, reference_acceleration, shaper_weights, "
+                            "quantization, actuator_delay_samples");
     }
   }
   auto get = [&](const char* k) { return d.contains(k) ? py::object(d[k]) : py::object(py::none()); };
@@ -119,13 +123,13 @@ Signals signals_from_dict(const py::dict& d) {
   return make_signals(get("reference"), get("reference_rate"), get("torque_disturbance"),
                       get("tip_force"), get("noise_std"),
                       d.contains("noise_seed") ? d["noise_seed"].cast<std::uint64_t>() : 0,
-                      get("quantization"),
                       d.contains("saturation") ? d["saturation"].cast<double>() : inf,
                       d.contains("rate_limit") ? d["rate_limit"].cast<double>() : inf,
+                      get("sensors"), get("reference_acceleration"), get("shaper_weights"),
+                      get("quantization"),
                       d.contains("actuator_delay_samples")
                           ? d["actuator_delay_samples"].cast<long long>()
-                          : 0,
-                      get("sensors"));
+                          : 0);
 }
 
 /// AmmModel, LinearPlant or GeneralPlant as a plant.
@@ -151,6 +155,12 @@ constexpr const char* kSignalDoc = R"doc(
 reference, reference_rate : ndarray, shape (N+1,), optional
     Hub-angle reference r(t_k) (rad) and its rate (rad/s), one sample per control instant;
     PD regulates to it, state feedback to x_r = r e_theta + r' e_theta'.
+reference_acceleration : ndarray, shape (N+1,), optional
+    Its acceleration r''(t_k), rad/s^2, read by a feed-forward (PdFeedforwardController).
+shaper_weights : ndarray, optional
+    Input shaper weights w_0..w_{L-1} at the control period (``Shaper.digital(rate).weights``,
+    sum 1): the loop shapes r, r' and r'' sample by sample, y_k = sum_j w_j r_{k-j} with
+    r_{k<0} = r_0 (runtime InputShaper), before the controller reads them.
 torque_disturbance : ndarray, shape (N+1,), optional
     Added to the hub torque, N m, held like u.
 tip_force : ndarray, shape (N+1,), optional
@@ -159,11 +169,11 @@ noise_std : dict of sensor name -> float, optional
     Standard deviation of Gaussian measurement noise per sensor, in its unit.
 noise_seed : int
     Seed of the counter-based noise: a run's noise depends on (seed, k, sensor) only.
+saturation, rate_limit : float
+    Actuator limits, N m and N m/s; infinite for none.
 quantization : dict of sensor name -> float, optional
     Quantisation step per sensor, in its unit (noise included): the reading is
     step * round(value / step); e.g. 2 pi / counts for an encoder on the hub angle.
-saturation, rate_limit : float
-    Actuator limits, N m and N m/s; infinite for none.
 actuator_delay_samples : int
     Computation delay: the command computed at t_k is applied from t_(k+d) (0 N m before
     the first arrives); 'control' records the applied torque.
@@ -187,9 +197,10 @@ void def_simulate(py::module_& m, const char* model_type, Function&& body, const
         py::arg("reference") = py::none(), py::arg("reference_rate") = py::none(),
         py::arg("torque_disturbance") = py::none(), py::arg("tip_force") = py::none(),
         py::arg("noise_std") = py::none(), py::arg("noise_seed") = 0,
-        py::arg("quantization") = py::none(), py::arg("saturation") = inf,
-        py::arg("rate_limit") = inf, py::arg("actuator_delay_samples") = 0,
+        py::arg("saturation") = inf, py::arg("rate_limit") = inf,
         py::arg("sensors") = py::none(), py::arg("divergence_factor") = 0.0,
+        py::arg("reference_acceleration") = py::none(), py::arg("shaper_weights") = py::none(),
+        py::arg("quantization") = py::none(), py::arg("actuator_delay_samples") = 0,
         (std::string("Sampled-data closed loop on ") + model_type + doc).c_str());
 }
 
@@ -227,17 +238,18 @@ void bind_sim(py::module_& m) {
          const std::string& method, long max_steps, const py::object& reference,
          const py::object& reference_rate, const py::object& torque_disturbance,
          const py::object& tip_force, const py::object& noise_std, std::uint64_t noise_seed,
-         const py::object& quantization, double saturation, double rate_limit,
-         long long actuator_delay_samples, const py::object& sensors,
-         double divergence_factor) {
+         double saturation, double rate_limit, const py::object& sensors,
+         double divergence_factor, const py::object& reference_acceleration,
+         const py::object& shaper_weights, const py::object& quantization,
+         long long actuator_delay_samples) {
         const Plant plant = as_plant(model);
         const SimulationOptions options =
             make_options(rate_hz, duration_s, substeps, integrator, rtol, atol, method,
                          max_steps, divergence_factor, plant_states(plant), 1.0);
         const Signals signals =
             make_signals(reference, reference_rate, torque_disturbance, tip_force, noise_std,
-                         noise_seed, quantization, saturation, rate_limit,
-                         actuator_delay_samples, sensors);
+                         noise_seed, saturation, rate_limit, sensors, reference_acceleration,
+                         shaper_weights, quantization, actuator_delay_samples);
         SimulationResult r;
         {
           py::gil_scoped_release release;
@@ -250,7 +262,7 @@ void bind_sim(py::module_& m) {
 Parameters
 ----------
 model : AmmModel | LinearPlant | GeneralPlant
-controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | SumController
+controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController
 x0 : ndarray, shape (n_states,)
     Initial state in the model's ordering [theta, q, theta', q'].
 rate_hz : float
