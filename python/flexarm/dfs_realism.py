@@ -33,6 +33,7 @@ from flexarm.simulation import run
 from flexarm.stability import delay_stability
 
 __all__ = [
+    "CASES",
     "COMMAND",
     "RealismCase",
     "computation_delay_case",
@@ -364,12 +365,23 @@ def rest_angle_case(scenario: Scenario) -> RealismCase:
     )
 
 
+#: Every case: its name and the function computing it.
+CASES = (
+    ("computation delay", computation_delay_case),
+    ("modal damping", modal_damping_case),
+    ("encoder quantisation", quantisation_case),
+    ("constant torque", constant_torque_case),
+    ("hub rest angle", rest_angle_case),
+)
+
+
 def dfs_realism(scenario: Scenario) -> tuple[RealismCase, ...]:
-    """Every realism case at the scenario's DFS point."""
-    return (
-        computation_delay_case(scenario),
-        modal_damping_case(scenario),
-        quantisation_case(scenario),
-        constant_torque_case(scenario),
-        rest_angle_case(scenario),
-    )
+    """Every realism case at the scenario's DFS point. A case that cannot be assessed there
+    (its simulation diverges: the point is unstable to begin with) says so instead."""
+    out = []
+    for name, case in CASES:
+        try:
+            out.append(case(scenario))
+        except NumericalError as err:
+            out.append(RealismCase(name, "-", False, f"not assessed: {err}"))
+    return tuple(out)

@@ -228,3 +228,26 @@ def test_realism_command_prints_every_case_as_json(capsys: pytest.CaptureFixture
     assert torque["simulated_drift_rad_s"] == pytest.approx(torque["drift_rate_rad_s"], rel=1e-4)
     for run in cases["encoder quantisation"]["runs"]:
         assert run["torque_step_n_m"] == pytest.approx(K * 2 * math.pi / run["counts_per_rev"])
+
+
+def test_stability_command_follows_the_scenario_computation_delay(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["stability", "--set", "actuator.delay_samples=1", "--json"]) == 0
+    sampled = json.loads(capsys.readouterr().out)["sampled"]
+    assert sampled["computation_delay_samples"] == 1
+    m = load_scenario().model
+    assert sampled["spectral_radius"] == pytest.approx(
+        numpy_lifted_radius(m, K, D, 1, 1000.0), rel=1e-9
+    )
+    assert sampled["stable"] is False
+
+
+def test_an_unstable_point_is_not_assessed_by_simulation() -> None:
+    # k = 150 N m/rad at 5 ms is unstable (docs/delay-stability.md, Sec. 4): the cases that
+    # simulate say so instead of failing
+    s = load_scenario(overrides={"controllers.dfs.k": 150.0})
+    cases = {c.option: c for c in dfs_realism.dfs_realism(s)}
+    for name in ("encoder quantisation", "constant torque", "hub rest angle"):
+        assert cases[name].stable is False
+        assert cases[name].margin.startswith("not assessed: ")

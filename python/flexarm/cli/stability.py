@@ -155,7 +155,8 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
     )
     first = r.first_critical_delay_s
     if first is not None:
-        print(f"  continuous loop: first destabilising critical delay {_ms(first)} ms")
+        without = " (without the computation delay)" if s.computation_delay_samples else ""
+        print(f"  continuous loop{without}: first destabilising critical delay {_ms(first)} ms")
     print(f"  {'|z|':>10} {'z':>26} {'ln(z) fs (1/s)':>28}")
     for zz, ss in list(zip(s.eigenvalues, s.equivalent_roots, strict=True))[:6]:
         print(
