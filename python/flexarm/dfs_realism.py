@@ -88,11 +88,23 @@ class RealismCase:
     margin: str
     values: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def verdict(self) -> str:
+        """The paper's point under this option, in words ("-" if not a stability question)."""
+        if self.stable is None:
+            return "-"
+        if self.stable:
+            return "stays stable"
+        if self.values.get("continuous_stable"):
+            return "unstable as sampled (the continuous loop is stable)"
+        return "unstable"
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "option": self.option,
             "setting": self.setting,
             "stable": self.stable,
+            "verdict": self.verdict,
             "margin": self.margin,
             **self.values,
         }

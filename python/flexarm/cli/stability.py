@@ -168,8 +168,7 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
 def print_realism(cases: tuple[RealismCase, ...], k: float, tau: float) -> None:
     print(f"How real is the DFS result? k = {k:g} N m/rad, tau = {tau * 1e3:g} ms under:")
     for c in cases:
-        verdict = {True: "STAYS STABLE", False: "UNSTABLE", None: "-"}[c.stable]
-        print(f"\n{c.option}: {c.setting}\n  {verdict}: {c.margin}")
+        print(f"\n{c.option}: {c.setting}\n  {c.verdict.upper()}: {c.margin}")
     band = next((c for c in cases if c.option == "modal damping"), None)
     if band is not None:
         print(

@@ -151,7 +151,6 @@ def stability_section(ctx: ReportContext) -> Section:
     ]
     ctx.progress("  DFS realism cases")
     realism = dfs_realism(s)
-    verdicts = {True: "stays stable", False: "**unstable**", None: "—"}
     blocks += [
         Paragraph(
             "**How real is the DFS result?** The margin above rests on assumptions a "
@@ -163,7 +162,15 @@ def stability_section(ctx: ReportContext) -> Section:
         ),
         Table(
             ["option", "setting", "paper's point", "margin"],
-            [[c.option, f"`{c.setting}`", verdicts[c.stable], c.margin] for c in realism],
+            [
+                [
+                    c.option,
+                    f"`{c.setting}`",
+                    f"**{c.verdict}**" if c.stable is False else c.verdict,
+                    c.margin,
+                ]
+                for c in realism
+            ],
             "The paper's DFS point under each realism option. Quantisation, a constant torque "
             "and the rest angle are not stability questions: their rows give the residual "
             "vibration, the drift rate v = d / (k τ) and θ∞ = θ(0) + H(0) / (k τ) against "
