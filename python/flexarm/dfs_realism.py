@@ -58,10 +58,9 @@ ENCODER_COUNTS = (1024, 4096, 16384)
 #: cable), the torque DFS applies to a 0.2 mrad difference theta(t) - theta(t - tau).
 DISTURBANCE_TORQUE = 0.01
 
-#: Modes and modal damping ratio of the modal-damping case: 1 % on every flexible mode, the
-#: ratio the default gives mode 1.
+#: Modes of the modal-damping case; its ratio is the one the scenario gives flexible mode 1,
+#: then on every mode (the 5th and 6th lie above the band of negative DFS damping's edge).
 MODAL_MODES = 6
-MODAL_RATIO = 0.01
 
 
 @dataclass(frozen=True)
@@ -258,10 +257,13 @@ def critical_modal_ratio(
 
 
 def modal_damping_case(
-    scenario: Scenario, n_modes: int = MODAL_MODES, ratio: float = MODAL_RATIO
+    scenario: Scenario, n_modes: int = MODAL_MODES, ratio: float | None = None
 ) -> RealismCase:
-    """Constant modal damping ``ratio`` on every flexible mode, ``n_modes`` modes."""
+    """Constant modal damping ``ratio`` on every flexible mode (default: the ratio the
+    scenario gives flexible mode 1), ``n_modes`` modes."""
     k, tau, d = _dfs(scenario)
+    if ratio is None:
+        ratio = float(scenario.model.damping_ratios[0])
     s = _modal_scenario(scenario, n_modes, ratio)
     model = s.model
     r = delay_stability(model, k=k, tau=tau, rate_hz=s.rate_hz, roots=2 * model.n_modes)
@@ -279,7 +281,7 @@ def modal_damping_case(
     )
     return RealismCase(
         "modal damping",
-        f'model.damping.kind = "modal", ratios = [{ratio:g}], n_modes = {model.n_modes}',
+        f'model.damping.kind = "modal", ratios = [{ratio:.4g}], n_modes = {model.n_modes}',
         stable,
         f"{continuous}; sampled: spectral radius {sampled.spectral_radius:.5f}, its mode at "
         f"{_dominant_hz(sampled):.4g} Hz, stable up to d = {sampled.max_stable_delay_samples} "
