@@ -183,6 +183,10 @@ def _dominant_hz(sampled: Any) -> float:
     return abs(float(np.angle(sampled.eigenvalues[0]))) * sampled.rate_hz / (2 * math.pi)
 
 
+#: The computation delays scanned for the largest one the paper's point tolerates, samples.
+_MAX_COMPUTATION_DELAY = 20
+
+
 def computation_delay_case(scenario: Scenario, samples: int = 1) -> RealismCase:
     """The sampled loop with ``samples`` periods between measurement and actuation."""
     k, _, d = _dfs(scenario)
@@ -191,6 +195,12 @@ def computation_delay_case(scenario: Scenario, samples: int = 1) -> RealismCase:
     base = _core.analyze_sampled_loop(loop, d, fs)
     r = _core.analyze_sampled_loop(loop, d, fs, computation_delay_samples=samples)
     margin = r.max_stable_delay_samples - d
+    # the largest computation delay the paper's d tolerates (-1: not even none)
+    tolerated = -1
+    for c in range(_MAX_COMPUTATION_DELAY + 1):
+        if not _core.analyze_sampled_loop(loop, d, fs, 1, computation_delay_samples=c).stable:
+            break
+        tolerated = c
     return RealismCase(
         "computation delay",
         f"[actuator] delay_samples = {samples}",
@@ -198,8 +208,10 @@ def computation_delay_case(scenario: Scenario, samples: int = 1) -> RealismCase:
         f"sampled: spectral radius {r.spectral_radius:.5f} (without the delay "
         f"{base.spectral_radius:.5f}), its mode at {_dominant_hz(r):.4g} Hz; stable up to "
         f"d = {r.max_stable_delay_samples} samples (without: {base.max_stable_delay_samples}), "
-        f"the paper's d = {d}: margin {margin:+d} sample(s)",
+        f"the paper's d = {d}: margin {margin:+d} sample(s); the paper's d tolerates a "
+        f"computation delay of {tolerated} sample(s) at most",
         {
+            "max_stable_computation_delay_samples": tolerated,
             "computation_delay_samples": samples,
             "spectral_radius": r.spectral_radius,
             "spectral_radius_without": base.spectral_radius,

@@ -22,7 +22,7 @@ K, TAU, D = 55.0, 0.005, 5
 
 
 def numpy_lifted_radius(model: flexarm.AmmModel, k: float, d: int, c: int, fs: float) -> float:
-    """Spectral radius of the DFS loop with d samples of delay and c of computation delay,
+    """Spectral radius of the DFS loop with d samples of delay and c >= 1 of computation delay,
     written here: the state [x; theta_{k-1..k-d}; v_{k-1..k-c}], the z = 1 of the free hub
     dropped (the eigenvalue nearest 1)."""
     A, b = np.asarray(model.A), np.asarray(model.B)[:, 0]
@@ -223,6 +223,10 @@ def test_realism_command_prints_every_case_as_json(capsys: pytest.CaptureFixture
     m = load_scenario().model
     delay = cases["computation delay"]
     assert delay["stable"] == (numpy_lifted_radius(m, K, D, 1, 1000.0) < 1.0)
+    c = delay["max_stable_computation_delay_samples"]
+    if c > 0:  # the NumPy loop is written for c >= 1
+        assert numpy_lifted_radius(m, K, D, c, 1000.0) < 1.0
+    assert numpy_lifted_radius(m, K, D, c + 1, 1000.0) >= 1.0
     torque = cases["constant torque"]
     assert torque["drift_rate_rad_s"] == pytest.approx(0.01 / (K * TAU), rel=1e-12)
     assert torque["simulated_drift_rad_s"] == pytest.approx(torque["drift_rate_rad_s"], rel=1e-4)
@@ -237,10 +241,9 @@ def test_stability_command_follows_the_scenario_computation_delay(
     sampled = json.loads(capsys.readouterr().out)["sampled"]
     assert sampled["computation_delay_samples"] == 1
     m = load_scenario().model
-    assert sampled["spectral_radius"] == pytest.approx(
-        numpy_lifted_radius(m, K, D, 1, 1000.0), rel=1e-9
-    )
-    assert sampled["stable"] is False
+    radius = numpy_lifted_radius(m, K, D, 1, 1000.0)
+    assert sampled["spectral_radius"] == pytest.approx(radius, rel=1e-9)
+    assert sampled["stable"] is bool(radius < 1.0)
 
 
 def test_an_unstable_point_is_not_assessed_by_simulation() -> None:
