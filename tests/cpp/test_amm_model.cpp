@@ -136,7 +136,8 @@ TEST(AmmModel, ModalDampingGivesEachModeItsRatioAndLeavesTheRigidModeFree) {
     const double w = model.natural_frequencies()(i), z = given(i);
     const std::complex<double> expected(-z * w, w * std::sqrt(1 - z * z));
     double best = 1e300;
-    for (Eigen::Index k = 0; k < lambda.size(); ++k) best = std::min(best, std::abs(lambda(k) - expected));
+    for (Eigen::Index k = 0; k < lambda.size(); ++k)
+      best = std::min(best, std::abs(lambda(k) - expected));
     EXPECT_LT(best, 1e-8 * w) << "mode " << i + 1;
   }
   // one ratio for every mode
@@ -148,8 +149,10 @@ TEST(AmmModel, RejectsBadDamping) {
   EXPECT_THROW(paper_model(3, Damping::modal(Eigen::Vector2d(0.01, 0.01))),
                flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::modal(Eigen::VectorXd())), flexarm::InvalidArgument);
-  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::Vector2d(0.01, 1.0))), flexarm::InvalidArgument);
-  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::Vector2d(0.01, NAN))), flexarm::InvalidArgument);
+  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::Vector2d(0.01, 1.0))),
+               flexarm::InvalidArgument);
+  EXPECT_THROW(paper_model(2, Damping::modal(Eigen::Vector2d(0.01, NAN))),
+               flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::stiffness_ratio(-0.1)), flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::stiffness_ratio(NAN)), flexarm::InvalidArgument);
   EXPECT_THROW(paper_model(2, Damping::rayleigh(-1, 0)), flexarm::InvalidArgument);

@@ -93,8 +93,8 @@ TEST(SampledDelayLoop, LiftedMapWithComputationDelayReproducesTheSimulatedLoop) 
     ASSERT_EQ(L.rows(), 6 + d + c);
     flexarm::Signals signals;
     signals.actuator.delay_samples = c;
-    const auto sim = flexarm::simulate(model, flexarm::DelayedFeedbackController(k, d),
-                                       paper_x0(), opt, signals);
+    const auto sim = flexarm::simulate(model, flexarm::DelayedFeedbackController(k, d), paper_x0(),
+                                       opt, signals);
     Eigen::VectorXd z = Eigen::VectorXd::Zero(6 + d + c);
     z.head(6) = paper_x0();
     z.segment(6, d).setConstant(loop.h.dot(paper_x0()));

@@ -35,8 +35,7 @@ Eigen::MatrixXd persistent_vectors(const DelayLoop& loop, const Eigen::MatrixXd&
 namespace detail {
 
 double sampled_radius(const DelayLoop& loop, const ZohDiscretization& zoh,
-                      const Eigen::MatrixXd& null, int d, Eigen::VectorXcd* eigenvalues,
-                      int c) {
+                      const Eigen::MatrixXd& null, int d, Eigen::VectorXcd* eigenvalues, int c) {
   const Eigen::MatrixXd L = lifted_loop_matrix(loop, zoh, d, c);
   const Eigen::MatrixXd Ld = detail::deflate(L, persistent_vectors(loop, null, d, c), nullptr);
   const Eigen::VectorXcd ev = linalg::balanced_eigenvalues(Ld, "the lifted sampled loop");
@@ -109,8 +108,7 @@ Eigen::MatrixXd lifted_loop_matrix(const DelayLoop& loop, const ZohDiscretizatio
   return L;
 }
 
-double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& zoh, int d,
-                               int c) {
+double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& zoh, int d, int c) {
   const detail::PreparedLoop p = detail::prepare(loop);
   return detail::sampled_radius(loop, zoh, p.persistent_original, d, nullptr, c);
 }
@@ -154,9 +152,9 @@ SampledLoopResult analyze_sampled_loop(const DelayLoop& loop, int delay_samples,
         limits::kMaxDelayScan, std::max<double>(delay_samples + 1, std::ceil(guess))));
   }
   for (int d = 1; d <= limit; ++d) {
-    const double rho = d == delay_samples
-                           ? r.spectral_radius
-                           : detail::sampled_radius(loop, zoh, p.persistent_original, d, nullptr, c);
+    const double rho = d == delay_samples ? r.spectral_radius
+                                          : detail::sampled_radius(loop, zoh, p.persistent_original,
+                                                                   d, nullptr, c);
     r.radius_by_delay.push_back(rho);
     if (rho >= 1.0) break;
     r.max_stable_delay_samples = d;

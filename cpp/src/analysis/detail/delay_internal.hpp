@@ -38,7 +38,6 @@ CrossingAnalysis crossings(const PreparedLoop& p, const QuasiPolynomial& coeffs,
 // (null: the null space of A_P - b h^T in the loop's coordinates); its eigenvalues by
 // decreasing modulus if `eigenvalues` is given.
 double sampled_radius(const DelayLoop& loop, const ZohDiscretization& zoh,
-                      const Eigen::MatrixXd& null, int d, Eigen::VectorXcd* eigenvalues,
-                      int c = 0);
+                      const Eigen::MatrixXd& null, int d, Eigen::VectorXcd* eigenvalues, int c = 0);
 
 }  // namespace flexarm::detail
