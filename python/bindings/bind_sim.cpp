@@ -66,7 +66,8 @@ Signals make_signals(const py::object& reference, const py::object& reference_ra
                      const py::object& torque_disturbance, const py::object& tip_force,
                      const py::object& noise_std, std::uint64_t noise_seed, double saturation,
                      double rate_limit, const py::object& sensors,
-                     const py::object& reference_acceleration, const py::object& shaper_weights) {
+                     const py::object& reference_acceleration, const py::object& shaper_weights,
+                     const py::object& quantization, long long actuator_delay_samples) {
   Signals s;
   s.reference = optional_signal(reference);
   s.reference_rate = optional_signal(reference_rate);
@@ -80,8 +81,18 @@ Signals make_signals(const py::object& reference, const py::object& reference_ra
     }
   }
   s.noise.seed = noise_seed;
+  if (!quantization.is_none()) {
+    for (const auto& [key, value] : quantization.cast<py::dict>()) {
+      s.quantization.step[sensor_index(key.cast<std::string>())] = value.cast<double>();
+    }
+  }
   s.actuator.saturation = saturation;
   s.actuator.rate_limit = rate_limit;
+  // checked here as a number (a ValueError naming it), against the run's length in validate()
+  detail::require(actuator_delay_samples >= 0 && actuator_delay_samples <= (1LL << 30),
+                  "actuator_delay_samples", "an integer >= 0",
+                  static_cast<double>(actuator_delay_samples));
+  s.actuator.delay_samples = static_cast<int>(actuator_delay_samples);
   if (!sensors.is_none()) {
     for (const py::handle name : sensors) {
       s.sensors |= 1u << sensor_index(name.cast<std::string>());
@@ -95,7 +106,8 @@ Signals signals_from_dict(const py::dict& d) {
   static const char* const keys[] = {"reference",  "reference_rate", "torque_disturbance",
                                      "tip_force",  "noise_std",      "noise_seed",
                                      "saturation", "rate_limit",     "sensors",
-                                     "reference_acceleration",       "shaper_weights"};
+                                     "reference_acceleration",       "shaper_weights",
+                                     "quantization", "actuator_delay_samples"};
   for (const auto& [key, value] : d) {
     const std::string k = key.cast<std::string>();
     bool known = false;
@@ -103,7 +115,8 @@ Signals signals_from_dict(const py::dict& d) {
     if (!known) {
       throw InvalidArgument("unknown signal '" + k + "'; allowed: reference, reference_rate, "
                             "torque_disturbance, tip_force, noise_std, noise_seed, saturation, "
-                            "rate_limit, sensors, reference_acceleration, shaper_weights");
+                            "rate_limit, sensors, reference_acceleration, shaper_weights, "
+                            "quantization, actuator_delay_samples");
     }
   }
   auto get = [&](const char* k) { return d.contains(k) ? py::object(d[k]) : py::object(py::none()); };
@@ -113,7 +126,11 @@ Signals signals_from_dict(const py::dict& d) {
                       d.contains("noise_seed") ? d["noise_seed"].cast<std::uint64_t>() : 0,
                       d.contains("saturation") ? d["saturation"].cast<double>() : inf,
                       d.contains("rate_limit") ? d["rate_limit"].cast<double>() : inf,
-                      get("sensors"), get("reference_acceleration"), get("shaper_weights"));
+                      get("sensors"), get("reference_acceleration"), get("shaper_weights"),
+                      get("quantization"),
+                      d.contains("actuator_delay_samples")
+                          ? d["actuator_delay_samples"].cast<long long>()
+                          : 0);
 }
 
 /// AmmModel, NonlinearModel, LinearPlant or GeneralPlant as a plant.
@@ -188,6 +205,12 @@ noise_seed : int
     Seed of the counter-based noise: a run's noise depends on (seed, k, sensor) only.
 saturation, rate_limit : float
     Actuator limits, N m and N m/s; infinite for none.
+quantization : dict of sensor name -> float, optional
+    Quantisation step per sensor, in its unit (noise included): the reading is
+    step * round(value / step); e.g. 2 pi / counts for an encoder on the hub angle.
+actuator_delay_samples : int
+    Computation delay: the command computed at t_k is applied from t_(k+d) (0 N m before
+    the first arrives); 'control' records the applied torque.
 sensors : list of str, optional
     Sensors fitted ('hub_angle', 'hub_rate', 'tip_deflection', 'root_strain',
     'tip_acceleration'); default: those the controller reads.
@@ -211,6 +234,7 @@ void def_simulate(py::module_& m, const char* model_type, Function&& body, const
         py::arg("saturation") = inf, py::arg("rate_limit") = inf,
         py::arg("sensors") = py::none(), py::arg("divergence_factor") = 0.0,
         py::arg("reference_acceleration") = py::none(), py::arg("shaper_weights") = py::none(),
+        py::arg("quantization") = py::none(), py::arg("actuator_delay_samples") = 0,
         (std::string("Sampled-data closed loop on ") + model_type + doc).c_str());
 }
 
@@ -254,7 +278,8 @@ void bind_sim(py::module_& m) {
          const py::object& tip_force, const py::object& noise_std, std::uint64_t noise_seed,
          double saturation, double rate_limit, const py::object& sensors,
          double divergence_factor, const py::object& reference_acceleration,
-         const py::object& shaper_weights) {
+         const py::object& shaper_weights, const py::object& quantization,
+         long long actuator_delay_samples) {
         const Plant plant = as_plant(model);
         const SimulationOptions options =
             make_options(rate_hz, duration_s, substeps, integrator, rtol, atol, method,
@@ -262,7 +287,7 @@ void bind_sim(py::module_& m) {
         const Signals signals =
             make_signals(reference, reference_rate, torque_disturbance, tip_force, noise_std,
                          noise_seed, saturation, rate_limit, sensors, reference_acceleration,
-                         shaper_weights);
+                         shaper_weights, quantization, actuator_delay_samples);
         SimulationResult r;
         {
           py::gil_scoped_release release;
@@ -274,14 +299,9 @@ void bind_sim(py::module_& m) {
 
 Parameters
 ----------
-<<<<<<< HEAD
 model : AmmModel | NonlinearModel | LinearPlant | GeneralPlant
     A NonlinearModel runs as a GeneralPlant (make_plant): stage-by-stage RK4 or CVODE.
-controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | SumController
-=======
-model : AmmModel | LinearPlant | GeneralPlant
 controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController
->>>>>>> main
 x0 : ndarray, shape (n_states,)
     Initial state in the model's ordering [theta, q, theta', q'].
 rate_hz : float

@@ -1,5 +1,9 @@
 """The scenario's loop signals: ``[reference]``, ``[disturbance]``, ``[noise]``, ``[actuator]``.
 
+``[noise]`` also holds the encoder's resolution (``hub_angle_counts_per_rev``: the hub angle
+read in steps of 2 pi / counts) and ``[actuator]`` the computation delay (``delay_samples``:
+the command computed at t_k is applied from t_(k+d)); docs/delay-stability.md, Sec. 9.
+
 Each table is a frozen dataclass read by :func:`flexarm.schema.read_table`, like every other
 scenario table; :func:`loop_signals` turns them into the keyword arguments of
 ``_core.simulate`` (or the signals entry of a ``_core.simulate_batch`` item): one sample per
@@ -31,6 +35,7 @@ __all__ = [
     "NoiseTable",
     "ReferenceTable",
     "describe",
+    "hub_angle_step",
     "loop_shaper",
     "loop_signals",
     "reference_profile",
@@ -111,6 +116,13 @@ class NoiseTable:
     tip_deflection: float = param(0.0, "m", lo=0.0)
     root_strain: float = param(0.0, "strain (dimensionless)", lo=0.0)
     tip_acceleration: float = param(0.0, "m/s^2", lo=0.0)
+    hub_angle_counts_per_rev: int = param(
+        0,
+        "encoder counts per revolution: the hub angle read in steps of 2 pi / counts, rad "
+        "(0: not quantised)",
+        lo=0,
+        hi=1_000_000_000,
+    )
 
     def std(self) -> dict[str, float]:
         """Sensor name -> standard deviation, the non-zero ones."""
@@ -123,6 +135,17 @@ class ActuatorTable:
 
     saturation: float = param(0.0, "|u| limit, N m (0: none)", lo=0.0)
     rate_limit: float = param(0.0, "|du/dt| limit, N m/s (0: none)", lo=0.0)
+    delay_samples: int = param(
+        0,
+        "computation delay: control periods between measurement and actuation (0: none)",
+        lo=0,
+        hi=_core.limits.MAX_DELAY_SAMPLES,
+    )
+
+
+def hub_angle_step(counts_per_rev: int) -> float:
+    """The encoder's quantisation step of the hub angle, 2 pi / counts, rad (0: none)."""
+    return 0.0 if counts_per_rev == 0 else 2.0 * math.pi / counts_per_rev
 
 
 def sample_times(rate_hz: float, duration_s: float) -> np.ndarray:
@@ -226,11 +249,15 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     if std:
         out["noise_std"] = std
         out["noise_seed"] = tables.noise.seed
+    if tables.noise.hub_angle_counts_per_rev > 0:
+        out["quantization"] = {"hub_angle": hub_angle_step(tables.noise.hub_angle_counts_per_rev)}
     a = tables.actuator
     if a.saturation > 0.0:
         out["saturation"] = a.saturation
     if a.rate_limit > 0.0:
         out["rate_limit"] = a.rate_limit
+    if a.delay_samples > 0:
+        out["actuator_delay_samples"] = a.delay_samples
     return out
 
 
@@ -270,9 +297,15 @@ def describe(tables: Any) -> list[str]:
     if std:
         noise = ", ".join(f"{k} {v:g}" for k, v in std.items())
         lines.append(f"noise (std, SI units): {noise}; seed {tables.noise.seed}")
+    counts = tables.noise.hub_angle_counts_per_rev
+    if counts > 0:
+        lines.append(
+            f"encoder: hub angle in steps of 2 pi / {counts} = {hub_angle_step(counts):.4g} rad"
+        )
     a = tables.actuator
-    if a.saturation > 0 or a.rate_limit > 0:
+    if a.saturation > 0 or a.rate_limit > 0 or a.delay_samples > 0:
         limits = [f"|u| <= {a.saturation:g} N m"] if a.saturation > 0 else []
         limits += [f"|du/dt| <= {a.rate_limit:g} N m/s"] if a.rate_limit > 0 else []
+        limits += [f"applied {a.delay_samples} sample(s) late"] if a.delay_samples > 0 else []
         lines.append(f"actuator: {', '.join(limits)}")
     return lines

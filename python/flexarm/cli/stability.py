@@ -7,6 +7,7 @@ import math
 from typing import Any
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
+from flexarm.dfs_realism import RealismCase, dfs_realism
 from flexarm.exceptions import InvalidParameterError
 from flexarm.stability import DelayStability, delay_stability, sampled_gain_boundary
 
@@ -47,6 +48,12 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
         type=float,
         metavar="K",
         help="with --sampled-only: gains from 0 to this, N m/rad (default 10 |k|)",
+    )
+    parser.add_argument(
+        "--realism",
+        action="store_true",
+        help="whether the DFS point stays stable under a computation delay, modal damping, "
+        "encoder quantisation and a constant torque (docs/delay-stability.md, Sec. 9)",
     )
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
@@ -140,9 +147,14 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
     s = r.sampled
     if s is None:
         return
+    late = (
+        f", computation delay {s.computation_delay_samples} sample(s)"
+        if s.computation_delay_samples
+        else ""
+    )
     print(
-        f"\nsampled loop (zero-order hold at {s.rate_hz:g} Hz, delay {s.delay_samples} samples, "
-        "exact discretisation; the persistent z = 1 left out)"
+        f"\nsampled loop (zero-order hold at {s.rate_hz:g} Hz, delay {s.delay_samples} samples"
+        f"{late}, exact discretisation; the persistent z = 1 left out)"
     )
     print(f"  spectral radius {s.spectral_radius:.8f}: {'stable' if s.stable else 'UNSTABLE'}")
     bound = (
@@ -156,7 +168,8 @@ def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
     )
     first = r.first_critical_delay_s
     if first is not None:
-        print(f"  continuous loop: first destabilising critical delay {_ms(first)} ms")
+        without = " (without the computation delay)" if s.computation_delay_samples else ""
+        print(f"  continuous loop{without}: first destabilising critical delay {_ms(first)} ms")
     print(f"  {'|z|':>10} {'z':>26} {'ln(z) fs (1/s)':>28}")
     for zz, ss in list(zip(s.eigenvalues, s.equivalent_roots, strict=True))[:6]:
         print(
@@ -204,11 +217,38 @@ def _sampled_only(args: argparse.Namespace, model: Any, k: float, tau: float, fs
     return 0
 
 
+def print_realism(cases: tuple[RealismCase, ...], k: float, tau: float) -> None:
+    print(f"How real is the DFS result? k = {k:g} N m/rad, tau = {tau * 1e3:g} ms under:")
+    for c in cases:
+        print(f"\n{c.option}: {c.setting}\n  {c.verdict.upper()}: {c.margin}")
+    band = next((c for c in cases if c.option == "modal damping"), None)
+    if band is not None:
+        print(
+            "\n  DFS damping per mode (first order, from the phase w tau of the DFS term; "
+            f"negative between {band.values['band_hz'][0]:g} and {band.values['band_hz'][1]:g} Hz)"
+        )
+        print(f"  {'mode':>4} {'f (Hz)':>9} {'w tau (rad)':>11} {'added zeta':>11}")
+        for i, m in enumerate(band.values["band"], start=1):
+            print(
+                f"  {i:>4} {m['frequency_hz']:>9.4g} {m['phase_rad']:>11.4f} "
+                f"{m['added_damping_ratio']:>+11.3e}"
+            )
+
+
 def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args, **{"simulation.rate_hz": args.rate})
     dfs = scenario.section("controllers")["dfs"]
     k = dfs["k"] if args.k is None else args.k
     tau = dfs["tau_s"] if args.tau is None else args.tau
+    if args.realism:
+        # the cases simulate the DFS controller: --k and --tau become its table's values
+        point = scenario.with_overrides({"controllers.dfs.k": k, "controllers.dfs.tau_s": tau})
+        cases = dfs_realism(point)
+        if args.json:
+            emit_json({"k": k, "tau_s": tau, "cases": [c.to_dict() for c in cases]})
+        else:
+            print_realism(cases, k, tau)
+        return 0
     model = scenario.model
     if args.sampled_only:
         return _sampled_only(args, model, k, tau, scenario.rate_hz)
@@ -220,6 +260,7 @@ def run(args: argparse.Namespace) -> int:
         sampled=not args.no_sampled,
         tau_max=args.tau_max,
         roots=args.roots,
+        computation_delay_samples=scenario.tables.actuator.delay_samples,
     )
     if args.json:
         out: dict[str, Any] = r.to_dict()
