@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "flexarm/control/controller.hpp"
 #include "flexarm/control/delay_line.hpp"
@@ -109,3 +110,75 @@ TEST(PdSaturatedController, HandComputedStepsWithinTheLimit) {
 }
 
 }  // namespace
+
+// The LQG law against its equations written out (runtime/lqg.hpp): the sensors it reads, the
+// feedthrough of its last command, the reference, both filter forms; and every bad input.
+TEST(LqgController, FollowsTheFilterAndGainEquations) {
+  using flexarm::Sensor;
+  Eigen::MatrixXd A(2, 2), B(2, 1), C(2, 2), L(2, 2);
+  A << 1.0, 0.01, -0.2, 0.95;
+  B << 0.0, 0.01;
+  C << 1.0, 0.0, 0.3, -0.5;  // rows: hub angle, tip acceleration
+  L << 0.4, 0.1, -0.2, 0.3;
+  Eigen::VectorXd K(2), D(2);
+  K << 2.0, 0.5;
+  D << 0.0, 0.7;
+  Eigen::VectorXi sensors(2);
+  sensors << static_cast<int>(Sensor::HubAngle), static_cast<int>(Sensor::TipAcceleration);
+  const flexarm::Reference r{0.1, -0.02};
+  const double readings[3][2] = {{0.2, -1.0}, {0.15, 0.4}, {0.1, 0.25}};
+  for (const auto form :
+       {flexarm::runtime::KalmanForm::Predictor, flexarm::runtime::KalmanForm::Current}) {
+    flexarm::LqgController lqg(A, B, C, L, form, K, D, sensors, 0, 1);
+    flexarm::Controller as_variant{lqg};
+    EXPECT_STREQ(flexarm::controller_name(as_variant), "lqg");
+    EXPECT_EQ(flexarm::controller_needs(as_variant).sensors,
+              flexarm::runtime::sensor_bit(Sensor::HubAngle) |
+                  flexarm::runtime::sensor_bit(Sensor::TipAcceleration));
+    EXPECT_FALSE(flexarm::controller_needs(as_variant).full_state);
+    flexarm::Measurement y;
+    lqg.reset(y);
+    Eigen::Vector2d x = Eigen::Vector2d::Zero();  // x^_{k|k-1}
+    double u_prev = 0.0;
+    for (const auto& reading : readings) {
+      y.y[static_cast<int>(Sensor::HubAngle)] = reading[0];
+      y.y[static_cast<int>(Sensor::TipAcceleration)] = reading[1];
+      y.y[static_cast<int>(Sensor::RootStrain)] = 99.0;  // not read
+      const Eigen::Vector2d innovation =
+          Eigen::Vector2d(reading[0], reading[1]) - D * u_prev - C * x;
+      const bool current = form == flexarm::runtime::KalmanForm::Current;
+      const Eigen::Vector2d used = current ? Eigen::Vector2d(x + L * innovation) : x;
+      const double u = -K.dot(used) + K(0) * r.angle + K(1) * r.rate;
+      x = A * used + B * u + (current ? Eigen::Vector2d::Zero() : Eigen::Vector2d(L * innovation));
+      u_prev = u;
+      EXPECT_NEAR(lqg.step(y, r), u, 1e-14);
+      EXPECT_NEAR((lqg.estimate() - x).norm(), 0.0, 1e-14);
+    }
+  }
+
+  using Law = flexarm::LqgController;
+  const auto form = flexarm::runtime::KalmanForm::Current;
+  Eigen::VectorXi twice(2), unknown(2);
+  twice << 0, 0;
+  unknown << 0, 7;
+  EXPECT_THROW(Law(A, B, C, L, form, Eigen::VectorXd::Ones(3), D, sensors, 0, 1),
+               flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, L, form, K, Eigen::VectorXd::Ones(1), sensors, 0, 1),
+               flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, L, form, K, D, twice, 0, 1), flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, L, form, K, D, unknown, 0, 1), flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, L, form, K, D, sensors, 0, 2), flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, L, form, K, D, sensors, -1, 1), flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, Eigen::MatrixXd::Ones(2, 2), C, L, form, K, D, sensors, 0, 1),
+               flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, Eigen::MatrixXd::Ones(2, 3), form, K, D, sensors, 0, 1),
+               flexarm::InvalidArgument);
+  Eigen::VectorXd nan_gain = K;
+  nan_gain(1) = NAN;
+  EXPECT_THROW(Law(A, B, C, L, form, nan_gain, D, sensors, 0, 1), flexarm::InvalidArgument);
+  EXPECT_THROW(Law(A, B, C, L, static_cast<flexarm::runtime::KalmanForm>(5), K, D, sensors, 0, 1),
+               flexarm::InvalidArgument);
+  const auto status = flexarm::runtime::Lqg<2, 2>::check(A, B, C, L, form, K, D, twice, 0, 1);
+  EXPECT_EQ(status.code, flexarm::runtime::Error::OutOfRange);
+  EXPECT_NE(std::string(status.message).find("distinct"), std::string::npos);
+}

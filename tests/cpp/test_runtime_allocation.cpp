@@ -344,3 +344,35 @@ TEST(RuntimeAllocation, ShapingBlocksAllocateNothing) {
   EXPECT_EQ(counts.total(), 0);
   flexarm_shaper_destroy(c_shaper);
 }
+
+// The LQG law (runtime/lqg.hpp), fixed size and Dynamic, in the loop's variant too.
+TEST(RuntimeAllocation, LqgStepAllocatesNothing) {
+  using namespace flexarm::test;
+  const flexarm::AmmModel model = paper_model();
+  const auto map =
+      flexarm::rk4_step_map(model.state_space().A, model.state_space().B.col(0), 1e-3, 1);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 6);
+  C(0, 0) = 1.0;
+  C(1, 2) = 1e-3;
+  const Eigen::MatrixXd L = 0.01 * C.transpose();
+  const Eigen::VectorXd K = paper_lqr_gain(model), D = Eigen::VectorXd::Zero(2);
+  Eigen::VectorXi sensors(2);
+  sensors << 0, 3;
+  const auto form = rt::KalmanForm::Current;
+  rt::Lqg<6, 2> fixed(map.P, map.G, C, L, form, K, D, sensors, 0, 3);
+  flexarm::Controller law{flexarm::LqgController(map.P, map.G, C, L, form, K, D, sensors, 0, 3)};
+  flexarm::Measurement y;
+  const Counts counts = count_allocations([&] {
+    fixed.reset(y);
+    double sum = 0.0;
+    for (int k = 0; k < 2000; ++k) {
+      y.y[0] = 1e-3 * (k % 7);
+      y.y[3] = -1e-6 * (k % 5);
+      sum += fixed.step(y, {});
+      sum += std::visit([&](auto& c) { return c.step(y, flexarm::Reference{}); }, law);
+    }
+    g_sink = sum;
+  });
+  EXPECT_EQ(counts.total(), 0);
+  EXPECT_TRUE(std::isfinite(g_sink));
+}

@@ -18,6 +18,7 @@
 
 #include "flexarm/control/checked.hpp"
 #include "flexarm/runtime/delayed_feedback.hpp"
+#include "flexarm/runtime/lqg.hpp"
 #include "flexarm/runtime/measurement.hpp"
 #include "flexarm/runtime/pd.hpp"
 #include "flexarm/runtime/pd_saturated.hpp"
@@ -48,12 +49,15 @@ using DelayedFeedbackController = Checked<runtime::DelayedFeedback<runtime::Dyna
 using StateFeedbackController = Checked<runtime::StateFeedback<runtime::Dynamic>>;
 /// u = clamp(-(kp (theta - r) + kd (theta' - r')), +-u_max). runtime/pd_saturated.hpp.
 using PdSaturatedController = Checked<runtime::PdSaturated>;
+/// u = -K (x^ - x_r) with x^ from a Kalman filter on chosen sensors. runtime/lqg.hpp.
+using LqgController = Checked<runtime::Lqg<runtime::Dynamic, runtime::Dynamic>>;
 
 class SumController;
 
 /// The controllers the loop can run: the one list of laws.
-using Controller = std::variant<OpenLoop, PdController, DelayedFeedbackController,
-                                StateFeedbackController, PdSaturatedController, SumController>;
+using Controller =
+    std::variant<OpenLoop, PdController, DelayedFeedbackController, StateFeedbackController,
+                 PdSaturatedController, SumController, LqgController>;
 
 /// u = sum of its parts' outputs (e.g. PD on the hub plus DFS); each part sees the same
 /// measurement and reference. The parts are copied in the constructor; step() allocates
