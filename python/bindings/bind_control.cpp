@@ -74,6 +74,88 @@ void bind_control(py::module_& m) {
            "parts : list of controllers, at least 2 (copied).")
       .def_property_readonly("parts", &SumController::parts)
       .def_property_readonly("name", &SumController::name);
+
+  using Lqg = runtime::Lqg<runtime::Dynamic, runtime::Dynamic>;
+  py::class_<LqgController>(m, "LqgController",
+                            "LQG output feedback: a steady-state Kalman filter on the listed "
+                            "sensors and u = -K (x^ - x_r) on its estimate (runtime/lqg.hpp, "
+                            "docs/estimation.md).")
+      .def(py::init([](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                       const Eigen::MatrixXd& filter_gain, const std::string& form,
+                       const Eigen::VectorXd& gain, const Eigen::VectorXd& feedthrough,
+                       const std::vector<std::string>& sensors, int hub_angle_index,
+                       int hub_rate_index) {
+             if (form != "predictor" && form != "current") {
+               throw InvalidArgument("form must be 'predictor' or 'current', got '" + form + "'");
+             }
+             Eigen::VectorXi index(static_cast<Eigen::Index>(sensors.size()));
+             for (std::size_t j = 0; j < sensors.size(); ++j) {
+               index(static_cast<Eigen::Index>(j)) = sensor_index(sensors[j]);
+             }
+             const runtime::KalmanForm kind =
+                 form == "current" ? runtime::KalmanForm::Current : runtime::KalmanForm::Predictor;
+             return LqgController(A, B, C, filter_gain, kind, gain, feedthrough, index,
+                                  hub_angle_index, hub_rate_index);
+           }),
+           py::arg("A"), py::arg("B"), py::arg("C"), py::arg("filter_gain"), py::arg("form"),
+           py::arg("gain"), py::arg("feedthrough"), py::arg("sensors"), py::arg("hub_angle_index"),
+           py::arg("hub_rate_index"),
+           R"doc(The law of a design made offline (flexarm.controllers.lqg.design).
+
+Parameters
+----------
+A, B, C : ndarray (n, n), (n, 1), (p, n)
+    The filter's model x_{k+1} = A x_k + B u_k, y_k = C x_k + D u_{k-1} per sample.
+filter_gain : ndarray (n, p)
+    Predictor gain L or current-estimate gain M (flexarm.dlqe(form=...)).
+form : {"predictor", "current"}
+    Which estimate the gain produces; u_k uses x^_{k|k-1} or x^_{k|k}.
+gain : ndarray (n,)
+    K of u = -K (x^ - x_r), N m per state unit.
+feedthrough : ndarray (p,)
+    D: the direct term of u_{k-1} on each sensor (the tip accelerometer's).
+sensors : list of str
+    The p sensors (_core.SENSORS names) that the rows of C read, distinct.
+hub_angle_index, hub_rate_index : int
+    Where theta and theta' are in the filter's state (the reference x_r).)doc")
+      .def_property_readonly("name", &LqgController::name)
+      .def_property_readonly("form",
+                             [](const LqgController& c) {
+                               return c.form() == runtime::KalmanForm::Current ? "current"
+                                                                               : "predictor";
+                             })
+      .def_property_readonly(
+          "sensors",
+          [](const LqgController& c) {
+            std::vector<int> s;
+            for (int j = 0; j < c.outputs(); ++j) s.push_back(c.sensor(j));
+            return s;
+          },
+          "The Sensor index of each row of C (_core.SENSORS order).")
+      .def_property_readonly("states", &LqgController::states)
+      .def_property_readonly("gain", &LqgController::gain)
+      .def_property_readonly("feedthrough", &LqgController::feedthrough)
+      .def_property_readonly("hub_angle_index", &LqgController::hub_angle_index)
+      .def_property_readonly("hub_rate_index", &LqgController::hub_rate_index)
+      .def("reset", py::overload_cast<>(&Lqg::reset), "x^_{0|-1} = 0 and u_{-1} = 0.")
+      .def(
+          "step",
+          [](LqgController& c, const Eigen::Ref<const Eigen::VectorXd>& y, double reference,
+             double reference_rate) {
+            if (y.size() != c.outputs()) {
+              throw InvalidArgument("y must have the " + std::to_string(c.outputs()) +
+                                    " readings of the controller's sensors, got " +
+                                    std::to_string(y.size()));
+            }
+            Measurement m;
+            for (int j = 0; j < c.outputs(); ++j) m.y[c.sensor(j)] = y(j);
+            return c.step(m, Reference{reference, reference_rate});
+          },
+          py::arg("y"), py::arg("reference") = 0.0, py::arg("reference_rate") = 0.0,
+          "Torque (N m) at t_k from the readings y (one per sensor, in the order of `sensors`) "
+          "and the reference r (rad), r' (rad/s); then the estimate is x^_{k+1|k}.")
+      .def_property_readonly("estimate", &LqgController::estimate,
+                             "x^_{k+1|k} after step() (x^_{0|-1} after reset()).");
 }
 
 }  // namespace flexarm::python

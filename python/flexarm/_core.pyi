@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
+__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'LqgController', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
 class BeamParameters:
     """
     Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
@@ -527,7 +527,7 @@ class SumController:
     """
     u = the sum of its parts' outputs (e.g. PD plus DFS); each part sees the same measurement and reference.
     """
-    def __init__(self, parts: collections.abc.Sequence[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController]) -> None:
+    def __init__(self, parts: collections.abc.Sequence[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | LqgController]) -> None:
         """
         parts : list of controllers, at least 2 (copied).
         """
@@ -535,7 +535,71 @@ class SumController:
     def name(self) -> str:
         ...
     @property
-    def parts(self) -> list[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController]:
+    def parts(self) -> list[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | LqgController]:
+        ...
+class LqgController:
+    """
+    LQG output feedback: a steady-state Kalman filter on the listed sensors and u = -K (x^ - x_r) on its estimate (runtime/lqg.hpp, docs/estimation.md).
+    """
+    def __init__(self, A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], C: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], filter_gain: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], form: str, gain: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], feedthrough: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sensors: collections.abc.Sequence[str], hub_angle_index: typing.SupportsInt, hub_rate_index: typing.SupportsInt) -> None:
+        """
+        The law of a design made offline (flexarm.controllers.lqg.design).
+        
+        Parameters
+        ----------
+        A, B, C : ndarray (n, n), (n, 1), (p, n)
+            The filter's model x_{k+1} = A x_k + B u_k, y_k = C x_k + D u_{k-1} per sample.
+        filter_gain : ndarray (n, p)
+            Predictor gain L or current-estimate gain M (flexarm.dlqe(form=...)).
+        form : {"predictor", "current"}
+            Which estimate the gain produces; u_k uses x^_{k|k-1} or x^_{k|k}.
+        gain : ndarray (n,)
+            K of u = -K (x^ - x_r), N m per state unit.
+        feedthrough : ndarray (p,)
+            D: the direct term of u_{k-1} on each sensor (the tip accelerometer's).
+        sensors : list of str
+            The p sensors (_core.SENSORS names) that the rows of C read, distinct.
+        hub_angle_index, hub_rate_index : int
+            Where theta and theta' are in the filter's state (the reference x_r).
+        """
+    def reset(self) -> None:
+        """
+        x^_{0|-1} = 0 and u_{-1} = 0.
+        """
+    def step(self, y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], reference: typing.SupportsFloat | typing.SupportsIndex = 0.0, reference_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
+        """
+        Torque (N m) at t_k from the readings y (one per sensor, in the order of `sensors`) and the reference r (rad), r' (rad/s); then the estimate is x^_{k+1|k}.
+        """
+    @property
+    def estimate(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        x^_{k+1|k} after step() (x^_{0|-1} after reset()).
+        """
+    @property
+    def feedthrough(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def form(self) -> str:
+        ...
+    @property
+    def gain(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def hub_angle_index(self) -> int:
+        ...
+    @property
+    def hub_rate_index(self) -> int:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def sensors(self) -> list[int]:
+        """
+        The Sensor index of each row of C (_core.SENSORS order).
+        """
+    @property
+    def states(self) -> int:
         ...
 class LinearPlant:
     """
@@ -1541,7 +1605,7 @@ def rk4_stability(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 
         'fastest_eigenvalue' (max |lambda|, rad/s), 'step' (h, s), 'amplification'
         (max |R(lambda h)|), 'stable' (bool), 'min_substeps' (smallest stable count at rate_hz).
     """
-def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
+def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | LqgController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
     """
     Sampled-data closed loop: the plant integrated by RK4 or CVODE, control held over each period.
     
