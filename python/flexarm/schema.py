@@ -59,7 +59,7 @@ def param(
     nonzero : bool
         Zero is not allowed.
     choices : sequence of str, optional
-        The allowed strings.
+        The allowed strings (of a string, or of each entry of a list of strings).
     """
     meta = {
         "doc": doc,
@@ -161,7 +161,7 @@ def _hints(cls: type) -> dict[str, Any]:
 class _Field:
     """A table field, compiled once per dataclass: how to read and check its value."""
 
-    kind: str  # 'table', 'bool', 'str', 'int', 'float' or 'tuple'
+    kind: str  # 'table', 'bool', 'str', 'int', 'float', 'tuple' (numbers) or 'strings'
     table: Any  # the nested dataclass of a 'table'
     choices: tuple[str, ...] | None
     limits: dict[str, Any]
@@ -174,8 +174,8 @@ def _compiled(cls: type) -> dict[str, _Field]:
         hint = _hints(cls)[f.name]
         if dataclasses.is_dataclass(hint):
             kind = "table"
-        elif typing.get_origin(hint) is tuple:  # tuple[float, ...]
-            kind = "tuple"
+        elif typing.get_origin(hint) is tuple:  # tuple[float, ...] or tuple[str, ...]
+            kind = "strings" if typing.get_args(hint)[0] is str else "tuple"
         elif hint in (bool, str, int, float):
             kind = hint.__name__
         else:  # pragma: no cover - a schema author's mistake
@@ -213,6 +213,14 @@ def _read_value(key: str, spec: _Field, value: Any, error: type[Exception]) -> A
         if not isinstance(value, bool):
             raise error(f"{key} must be a boolean (true or false), got {short_repr(value)}")
         return value
+    if kind == "strings":  # a list of strings, each one of the choices if given
+        if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+            raise error(f"{key} must be a list of strings, got {short_repr(value)}")
+        for v in value if spec.choices else ():
+            if v not in spec.choices:
+                allowed = ", ".join(spec.choices)
+                raise error(f"{key} entries must be among {allowed}; got {short_repr(v)}")
+        return tuple(value)
     # tuple of numbers
     if not isinstance(value, (list, tuple)) or not all(_is_number(v) for v in value):
         raise error(f"{key} must be a list of numbers, got {short_repr(value)}")

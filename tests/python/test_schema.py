@@ -124,3 +124,21 @@ def test_strict_upper_bound():
         flexarm.InvalidParameterError, match=r"^band must be finite and in \(0, 1\), got 1.0$"
     ):
         check_number("band", 1.0, lo=0.0, lo_open=True, hi=1.0, hi_open=True)
+
+
+@dataclass(frozen=True)
+class Listing:
+    names: tuple[str, ...] = param(("a",), "which ones", choices=("a", "b"))
+
+
+def test_a_list_of_strings_is_checked_against_its_choices():
+    assert read_table(Listing, {"names": ["b", "a"]}, "t").names == ("b", "a")
+    assert read_table(Listing, {}, "t").names == ("a",)
+    for data, message in (
+        ({"names": "a"}, "t.names must be a list of strings, got 'a'"),
+        ({"names": ["a", 1]}, "t.names must be a list of strings, got ['a', 1]"),
+        ({"names": ["a", "c"]}, "t.names entries must be among a, b; got 'c'"),
+    ):
+        with pytest.raises(flexarm.InvalidParameterError) as info:
+            read_table(Listing, data, "t")
+        assert str(info.value) == message
