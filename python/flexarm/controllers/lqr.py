@@ -1,8 +1,10 @@
 """State feedback u = -K x with K designed on the scenario's model (paper Sec. 4.2's weights).
 
 Q = blkdiag(q_positions I, q_velocities I) on [theta, q, theta', q'] and R = r
-(:func:`flexarm.lqr.paper_weights`), solved by flexarm's Riccati solver
-(:func:`flexarm.lqr.care`).
+(:func:`flexarm.lqr.paper_weights`), solved by flexarm's Riccati solver: in continuous time
+(:func:`flexarm.lqr.care`, the paper's design, then sampled by the loop) or, with
+``design = "discrete"``, in discrete time at the loop rate (:func:`flexarm.lqr.dlqr` on the
+exact zero-order hold, the same Q and R read as weights per sample; docs/estimation.md).
 """
 
 from __future__ import annotations
@@ -15,13 +17,29 @@ import numpy as np
 from flexarm import _core
 from flexarm.controllers import Controller
 from flexarm.controllers._state_feedback import reference_law
-from flexarm.lqr import CareResult, LqrComparison, care, compare_gains, paper_weights
+from flexarm.lqr import (
+    CareResult,
+    DareResult,
+    LqrComparison,
+    care,
+    compare_gains,
+    dare,
+    paper_weights,
+)
 from flexarm.schema import param
 
 if TYPE_CHECKING:
     from flexarm.config import Scenario
 
-__all__ = ["LqrParams", "compare_with_paper", "design", "weights"]
+__all__ = [
+    "LqrParams",
+    "compare_with_paper",
+    "design",
+    "discrete_design",
+    "gain",
+    "weights",
+    "zoh",
+]
 
 
 @dataclass(frozen=True)
@@ -31,6 +49,11 @@ class LqrParams:
     q_positions: float = param(10.0, "weight on theta, q_1..q_n", lo=0.0)
     q_velocities: float = param(0.0, "weight on theta', q_1'..q_n'", lo=0.0)
     r: float = param(1.0, "weight on u", lo=0.0, lo_open=True)
+    design: str = param(
+        "continuous",
+        "continuous (CARE, the paper's, sampled by the loop) | discrete (DARE at the loop rate)",
+        choices=("continuous", "discrete"),
+    )
 
 
 def weights(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
@@ -49,6 +72,32 @@ def _design(scenario: Scenario) -> CareResult:
     q, r = weights(scenario)
     model = scenario.model
     return care(model.A, model.B, q, r)
+
+
+def zoh(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Phi, Gamma (n x 1): the exact zero-order hold of the model at the loop rate."""
+    model = scenario.model
+    d = _core.zoh_discretize(model.A, model.B[:, 0], 1.0 / scenario.rate_hz)
+    return np.asarray(d.Phi), np.asarray(d.Gamma).reshape(-1, 1)
+
+
+def discrete_design(scenario: Scenario) -> DareResult:
+    """The LQR designed at the loop rate: the DARE of (Phi, Gamma, Q, R) with the scenario's
+    weights (cached on the scenario). The cost is sum x_k^T Q x_k + u_k^T R u_k."""
+
+    def compute() -> DareResult:
+        q, r = weights(scenario)
+        phi, gamma = zoh(scenario)
+        return dare(phi, gamma, q, r)
+
+    return scenario.cached("lqr.discrete_design", compute)
+
+
+def gain(scenario: Scenario) -> np.ndarray:
+    """The gain the scenario's ``lqr`` controller runs (by ``[controllers.lqr] design``)."""
+    p: LqrParams = scenario.tables.controllers["lqr"]
+    result = discrete_design(scenario) if p.design == "discrete" else design(scenario)
+    return np.asarray(result.K)[0]
 
 
 def compare_with_paper(
@@ -76,12 +125,13 @@ def compare_with_paper(
 
 
 def build(scenario: Scenario) -> Any:
-    return _core.StateFeedbackController(design(scenario).K[0])
+    return _core.StateFeedbackController(gain(scenario))
 
 
 CONTROLLER = Controller(
     name="lqr",
-    description="state feedback u = -K x, K designed on this model from [controllers.lqr] (Q, R)",
+    description="state feedback u = -K x, K designed on this model from [controllers.lqr] (Q, R; "
+    "continuous or discrete)",
     build=build,
     params=LqrParams,
     table="lqr",

@@ -8,11 +8,13 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from flexarm.config import read_state_vector, state_names
+from flexarm import _core
+from flexarm.config import Scenario, read_state_vector, state_names
+from flexarm.controllers import lqr as lqr_controller
 from flexarm.lqr import GainAnalysis, analyse_gain, modal_table
 from flexarm.report.context import ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
-from flexarm.simulation import Trajectory, run
+from flexarm.simulation import Trajectory, options, run
 
 __all__ = ["lqr_section"]
 
@@ -64,6 +66,42 @@ def _figure(designed: Trajectory, paper: Trajectory | None, open_loop: Trajector
         ax.set(xlabel="time (s)", ylabel=ylabel)
         ax.legend(fontsize=8)
     return fig
+
+
+def _discrete_comparison(
+    s: Scenario, continuous: GainAnalysis, designed: Trajectory
+) -> tuple[Table, dict[str, dict[str, float]]]:
+    """The continuous design sampled beside the design at the loop rate (dlqr on the exact
+    zero-order hold): sampled spectral radius and tip-deflection RMS of each from x0."""
+    design = s.tables.controllers["lqr"].design
+    discrete = analyse_gain(s.model, lqr_controller.discrete_design(s).K[0], s.rate_hz)
+    rows, metrics = [], {}
+    for name, gain in (("continuous", continuous), ("discrete", discrete)):
+        if name == design:
+            tip = designed.tip_deflection
+        else:
+            law = _core.StateFeedbackController(gain.K)
+            tip = _core.simulate(s.model, law, s.initial_state, **options(s))["outputs"][:, 2]
+        rms = float(np.sqrt(np.mean(np.square(tip))))
+        metrics[name] = {"sampled_spectral_radius": gain.sampled_spectral_radius, "tip_rms_m": rms}
+        rows.append(
+            [
+                "continuous (CARE), sampled" if name == "continuous" else "discrete (DARE)",
+                ", ".join(f"{k:.5g}" for k in gain.K),
+                f"{gain.sampled_spectral_radius:.6f}",
+                f"{rms:.4e}",
+                "← the scenario's `lqr`" if name == design else "",
+            ]
+        )
+    table = Table(
+        ["design", "K (model order)", "sampled spectral radius", "tip RMS (m)", ""],
+        rows,
+        f"The same weights designed in continuous time and run sampled at {s.rate_hz:g} Hz, "
+        "and designed in discrete time at that rate (`flexarm.dlqr` on the exact zero-order "
+        "hold, Q and R per sample; `[controllers.lqr] design`). Spectral radius of "
+        "Φ - Γ K; tip RMS over the run from the scenario's initial state.",
+    )
+    return table, metrics
 
 
 def lqr_section(ctx: ReportContext) -> Section:
@@ -146,8 +184,11 @@ def lqr_section(ctx: ReportContext) -> Section:
             f"as `{c.paper_order}`), simulated at {s.rate_hz:g} Hz.",
         ),
     ]
+    discrete_table, discrete_metrics = _discrete_comparison(s, c.designed, designed_traj)
+    blocks.append(discrete_table)
     metrics = {
         "lqr": {
+            "continuous_vs_discrete": discrete_metrics,
             **c.to_dict(),
             "paper_other_order": other_order,
             "paper_other_order_gain": other.to_dict(),
