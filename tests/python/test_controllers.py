@@ -64,8 +64,16 @@ def throwaway(tmp_path, monkeypatch):
     assert "hub-p" not in controllers.registry()
 
 
-def test_the_registry_holds_the_six_modules_in_listing_order():
-    assert list(controllers.registry()) == ["open", "dfs", "lqr-paper", "lqr", "pd", "pd-saturated"]
+def test_the_registry_holds_the_modules_in_listing_order():
+    assert list(controllers.registry()) == [
+        "open",
+        "dfs",
+        "lqr-paper",
+        "lqr",
+        "pd",
+        "pd-saturated",
+        "lqg",
+    ]
     assert list(simulation.CONTROLLERS) == list(controllers.registry())
     assert simulation.DESCRIPTIONS["pd"] == "collocated PD, u = -(Kp theta + Kd theta')"
 
