@@ -10,6 +10,7 @@ from flexarm.report.document import FigureBlock, Paragraph, Section, Table
 from flexarm.report.fidelity import convergence_section, verification_section
 from flexarm.report.figures import label, reduction_bar_figure, response_figure
 from flexarm.report.lqr import lqr_section
+from flexarm.report.output_feedback import output_feedback_section
 from flexarm.report.paper import paper_section
 from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS
@@ -224,4 +225,5 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     lqr_section,
     convergence_section,
     verification_section,
+    output_feedback_section,
 ]
