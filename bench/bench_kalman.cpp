@@ -1,8 +1,9 @@
 // The runtime Kalman filter's step (runtime/kalman.hpp): step(y) + advance(u) of a 6-state,
-// 2-output filter on the paper's arm sampled at 1 kHz, fixed size and Dynamic, beside a
-// baseline written with Dynamic Eigen temporaries (what a direct implementation allocates per
-// step). Median and 99th percentile per step over timed batches; run by bench/bench_lqr.py
-// and `make bench`. The aim: under 50 ns per step for 6 states.
+// 2-output filter on the paper's arm sampled at 1 kHz, fixed size and Dynamic, and the whole
+// LQG law around it (runtime/lqg.hpp: sensors, filter, gain), beside a baseline written with
+// Dynamic Eigen temporaries (what a direct implementation allocates per step). Median and 99th
+// percentile per step over timed batches; run by bench/bench_lqr.py and `make bench`. The
+// issue's aim: under 50 ns per filter step for 6 states.
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include "flexarm/control/riccati.hpp"
 #include "flexarm/model/amm_model.hpp"
 #include "flexarm/runtime/kalman.hpp"
+#include "flexarm/runtime/lqg.hpp"
 #include "flexarm/sim/step_map.hpp"
 
 namespace {
@@ -90,6 +92,25 @@ int main(int argc, char** argv) {
         g_sink = x_base(0);
       },
       batch, samples);
+  // The LQG law on the same filter: hub encoder and root strain, the paper's LQR gain shape.
+  const Eigen::VectorXd K = Eigen::VectorXd::LinSpaced(6, 3.0, 0.5);
+  const Eigen::VectorXd D = Eigen::VectorXd::Zero(2);
+  Eigen::VectorXi sensors(2);
+  sensors << static_cast<int>(rt::Sensor::HubAngle), static_cast<int>(rt::Sensor::RootStrain);
+  const auto current = rt::KalmanForm::Current;
+  rt::Lqg<6, 2> lqg_fixed(A, B, C, L, current, K, D, sensors, 0, 3);
+  rt::Lqg<rt::Dynamic, rt::Dynamic> lqg_dynamic(A, B, C, L, current, K, D, sensors, 0, 3);
+  auto measure = [](int i) {
+    rt::Measurement m;
+    m.y[static_cast<int>(rt::Sensor::HubAngle)] = 1e-3 * (i % 17);
+    m.y[static_cast<int>(rt::Sensor::RootStrain)] = -1e-3 * (i % 5);
+    return m;
+  };
+  const Stats s_lqg_fixed = time_per_step(
+      [&](int i) { g_sink = lqg_fixed.step(measure(i), rt::Reference{}); }, batch, samples);
+  const Stats s_lqg_dynamic = time_per_step(
+      [&](int i) { g_sink = lqg_dynamic.step(measure(i), rt::Reference{}); }, batch, samples);
+
   std::printf(
       "bench_kalman: steady-state Kalman filter, 6 states, 2 outputs, step(y) + "
       "advance(u), ns per step (median, p99; batches of %d, %d samples)\n",
@@ -100,6 +121,10 @@ int main(int argc, char** argv) {
               s_dynamic.p99, s_base.median / s_dynamic.median);
   std::printf("  %-44s %8.1f %8.1f  %6.2fx\n", "runtime::KalmanFilter<6, 2>", s_fixed.median,
               s_fixed.p99, s_base.median / s_fixed.median);
+  std::printf("  %-44s %8.1f %8.1f  %6.2fx\n", "runtime::Lqg<Dynamic> (filter + gain)",
+              s_lqg_dynamic.median, s_lqg_dynamic.p99, s_base.median / s_lqg_dynamic.median);
+  std::printf("  %-44s %8.1f %8.1f  %6.2fx\n", "runtime::Lqg<6, 2> (filter + gain)",
+              s_lqg_fixed.median, s_lqg_fixed.p99, s_base.median / s_lqg_fixed.median);
   std::printf("  aim (< 50 ns for 6 states, fixed size): %s\n",
               s_fixed.median < 50.0 ? "met" : "NOT met");
   return 0;
