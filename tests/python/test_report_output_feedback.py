@@ -1,0 +1,74 @@
+"""The report's Output feedback section (python/flexarm/report/output_feedback.py): its batch
+against single runs through flexarm.simulation.run, its estimator poles against
+python-control's dlqe, and its table and figure."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import assert_same_set
+
+from flexarm import _core
+from flexarm.config import load_scenario
+from flexarm.controllers import lqg
+from flexarm.report.context import build_context
+from flexarm.report.document import FigureBlock, Table
+from flexarm.report.output_feedback import CASES, NOISE_SCALES, nominal_noise
+from flexarm.report.output_feedback import output_feedback_section as section
+from flexarm.simulation import run
+
+control = pytest.importorskip("control")
+
+
+@pytest.fixture(scope="module")
+def built():
+    scenario = load_scenario(overrides={"simulation.duration_s": 0.5, "noise.seed": 3})
+    return scenario, section(build_context(scenario, ("open",)))
+
+
+def _rms(traj) -> float:
+    return float(np.sqrt(np.mean(traj.tip_deflection**2)))
+
+
+def test_the_batch_agrees_with_single_runs_of_each_law(built):
+    scenario, sec = built
+    m = sec.metrics["output_feedback"]
+    noisy = scenario.with_overrides({f"noise.{s}": v for s, v in nominal_noise(scenario).items()})
+    nominal = NOISE_SCALES.index(1.0)
+    for case in CASES:
+        traj = run(noisy.with_overrides(case.overrides), case.controller)
+        got = m["controllers"][case.key]["tip_rms_m"]
+        assert got[nominal] == pytest.approx(_rms(traj), rel=1e-12), case.key
+    # the full-state LQR reads no sensor: the noise does not reach it
+    lqr_rms = m["controllers"]["lqr"]["tip_rms_m"]
+    np.testing.assert_allclose(lqr_rms, lqr_rms[0], rtol=1e-12)
+    assert lqr_rms[0] == pytest.approx(_rms(run(scenario, "lqr")), rel=1e-12)
+    # ... while every law that reads sensors does worse at 100x the noise than at 0.1x
+    for key in ("dfs", "pd", "lqg_strain", "lqg_accel"):
+        rms = m["controllers"][key]["tip_rms_m"]
+        assert rms[-1] > rms[0], key
+
+
+def test_estimator_poles_are_python_controls(built):
+    scenario, sec = built
+    poles = sec.metrics["output_feedback"]["estimator_poles"]
+    noisy = scenario.with_overrides({f"noise.{s}": v for s, v in nominal_noise(scenario).items()})
+    for case in CASES:
+        if case.controller != "lqg":
+            continue
+        d = lqg.design(noisy.with_overrides(case.overrides))
+        QN, RN = np.array([[d.torque_noise**2]]), np.diag(d.noise_std**2)
+        _, _, E_ref = control.dlqe(d.A, d.G, d.C, QN, RN)
+        assert_same_set(poles[case.key], E_ref, rtol=1e-6, atol=1e-9)
+
+
+def test_the_tables_and_the_figure(built):
+    _, sec = built
+    tables = [b for b in sec.blocks if isinstance(b, Table)]
+    noise, results, poles = tables
+    assert [r[0] for r in noise.rows] == list(_core.SENSORS)
+    assert all(r[2] == "instrument floor" for r in noise.rows)  # the paper has no noise
+    assert [r[0] for r in results.rows] == [c.label for c in CASES]
+    assert {r[0] for r in poles.rows} == {"lqg_strain", "lqg_accel"}
+    (figure,) = [b for b in sec.blocks if isinstance(b, FigureBlock)]
+    assert len(figure.figure.axes[0].get_lines()) == len(CASES) + 1  # + the nominal marker
