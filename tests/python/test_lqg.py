@@ -246,10 +246,11 @@ def test_table_defaults_floors_and_bad_input():
     ):
         with pytest.raises((ScenarioError, InvalidParameterError), match=message):
             load_scenario(overrides=overrides)
-    # the tip deflection alone does not see the rigid rotation: not detectable, said so
-    blind = s.with_overrides({"controllers.lqg.sensors": ["root_strain"]})
-    with pytest.raises(ScenarioError, match=r"controllers\.lqg: .*not detectable"):
-        lqg.design(blind)
+    # only the encoder sees the rigid rotation: without it, not detectable, said so
+    for blind in (["root_strain"], ["hub_rate", "tip_acceleration"], ["tip_deflection"]):
+        blinded = s.with_overrides({"controllers.lqg.sensors": blind})
+        with pytest.raises(ScenarioError, match=r"controllers\.lqg: .*not detectable.*hub_angle"):
+            lqg.design(blinded)
     with pytest.raises(InvalidParameterError, match="noise_std must be 2 finite numbers > 0"):
         lqg.design_lqg(
             s.model, 1000.0, ["hub_angle", "hub_rate"], [1e-3, 0.0], 1e-3, *paper_weights(2)

@@ -26,7 +26,7 @@ import numpy as np
 from flexarm import _core
 from flexarm.controllers import Controller
 from flexarm.estimation import dlqe
-from flexarm.exceptions import InvalidParameterError, ScenarioError
+from flexarm.exceptions import InvalidParameterError, NotDetectableError, ScenarioError
 from flexarm.lqr import dlqr, paper_weights
 from flexarm.schema import param
 
@@ -189,8 +189,10 @@ def design_lqg(
     ------
     InvalidParameterError
         An unknown or repeated sensor, a noise level that is not finite and > 0, sizes that do
-        not match; the errors of :func:`flexarm.dlqr` and :func:`flexarm.dlqe` (e.g. a sensor
-        set from which the arm's modes are not detectable).
+        not match; the errors of :func:`flexarm.dlqr` and :func:`flexarm.dlqe`.
+    NotDetectableError
+        A sensor set that does not read the hub angle (nothing else sees the rigid rotation),
+        or from which a mode is not detectable.
     """
     sensors = tuple(sensors)
     if not sensors or len(set(sensors)) != len(sensors):
@@ -220,6 +222,13 @@ def design_lqg(
     rows = [_core.SENSORS.index(s) for s in sensors]
     C = np.asarray(plant.sensors)[rows] + np.asarray(plant.sensor_rates)[rows] @ a
     D = np.asarray(plant.sensor_rates)[rows] @ b
+    if np.abs(C[:, 0]).max() <= 1e-12 * max(np.abs(C).max(), np.finfo(float).tiny):
+        # the rigid rotation (Phi e_theta = e_theta: no stiffness acts on it) must be seen; the
+        # Riccati solver's PBH test may split its Jordan block and report it less plainly
+        raise NotDetectableError(
+            f"(A, C) is not detectable: the hub angle theta (the rigid rotation, eigenvalue 1) "
+            f"is read by none of the sensors {list(sensors)}; add hub_angle"
+        )
     zoh = _core.zoh_discretize(a, b, 1.0 / rate_hz)
     phi, gamma = np.asarray(zoh.Phi), np.asarray(zoh.Gamma).reshape(-1, 1)
     n = phi.shape[0]

@@ -224,7 +224,9 @@ def output_feedback_section(ctx: ReportContext) -> Section:
             "or the tip accelerometer, and the full-state LQR of `[controllers.lqr]` as the "
             "bound no sensor set reaches. Each LQG filter is designed for the noise of the run "
             f"(process noise: a white hub torque of {p.torque_noise:g} N m per period). "
-            "docs/estimation.md has the design and the filter forms."
+            "docs/estimation.md has the design and the filter forms. The LQR is a bound for "
+            "the LQG laws, which share its weights (the paper's: little torque); PD and DFS "
+            "are other designs, compared by their numbers, not bounded by it."
         ),
         Table(
             ["sensor", "nominal noise (std)", "source"],
@@ -238,7 +240,7 @@ def output_feedback_section(ctx: ReportContext) -> Section:
                 "sensors",
                 "tip RMS (m), nominal noise",
                 "settling w(L) (s)",
-                "max |u| (N m)",
+                "peak torque (N m)",
                 f"tip RMS (m), {of.scales[-1]:g}× noise",
             ],
             rows,
@@ -246,7 +248,7 @@ def output_feedback_section(ctx: ReportContext) -> Section:
             "the Metrics section.",
         ),
         Table(
-            ["LQG", "estimator pole z", "|z|", "f_n (Hz)", "ζ"],
+            ["LQG", "estimator pole z", "modulus of z", "f_n (Hz)", "ζ"],
             pole_rows,
             "Estimator poles eig(A - L C) at the nominal noise, with s = ln(z) f_s for the "
             "frequency and damping; one row per real pole or conjugate pair.",
