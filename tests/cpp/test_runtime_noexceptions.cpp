@@ -12,7 +12,9 @@
 
 #include "flexarm/runtime/delayed_feedback.hpp"
 #include "flexarm/runtime/error.hpp"
+#include "flexarm/runtime/lqg.hpp"
 #include "flexarm/runtime/pd.hpp"
+#include "flexarm/runtime/pd_feedforward.hpp"
 #include "flexarm/runtime/plant_step.hpp"
 #include "flexarm/runtime/state_feedback.hpp"
 
@@ -85,6 +87,31 @@ TEST_F(HandlerTest, NonFiniteGainGoesToTheHandler) {
   rt::DelayedFeedback<rt::Dynamic> dfs(INFINITY, 3);
   EXPECT_EQ(recorded_.calls, 2);
   EXPECT_EQ(dfs.step(1.0), 0.0);
+}
+
+TEST_F(HandlerTest, NegativeInertiaLeavesTheFeedforwardPdAtZero) {
+  rt::PdFeedforward pd(1.2, 0.8, -0.04);
+  EXPECT_EQ(recorded_.calls, 1);
+  EXPECT_EQ(recorded_.code, rt::Error::OutOfRange);
+  EXPECT_FALSE(pd.valid());
+  rt::Measurement y;
+  y.y[static_cast<int>(rt::Sensor::HubAngle)] = 0.3;
+  EXPECT_EQ(pd.step(y, {1.0, 1.0, 10.0}), 0.0);  // the safe state: every gain 0
+}
+
+TEST_F(HandlerTest, RepeatedSensorLeavesTheLqgAtZero) {
+  const Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d B(0.0, 1.0), K(2.0, 1.0);
+  const Eigen::Matrix2d C = Eigen::Matrix2d::Identity(), L = 0.5 * Eigen::Matrix2d::Identity();
+  Eigen::VectorXi twice(2);
+  twice << 0, 0;
+  rt::Lqg<2, 2> lqg(A, B, C, L, rt::KalmanForm::Current, K, Eigen::Vector2d::Zero(), twice, 0, 1);
+  EXPECT_EQ(recorded_.calls, 1);
+  EXPECT_EQ(recorded_.code, rt::Error::OutOfRange);
+  EXPECT_FALSE(lqg.valid());
+  rt::Measurement y;
+  y.y[0] = 0.3;
+  EXPECT_EQ(lqg.step(y, {1.0, 1.0}), 0.0);  // the safe state: K = 0
 }
 
 TEST_F(HandlerTest, BadPlantLeavesTheStateUnchanged) {

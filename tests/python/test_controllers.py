@@ -68,10 +68,12 @@ def test_the_registry_holds_the_modules_in_listing_order():
     assert list(controllers.registry()) == [
         "open",
         "dfs",
+        "dfs-pd",
         "lqr-paper",
         "lqr",
         "pd",
         "pd-saturated",
+        "pd-ff",
         "lqg",
     ]
     assert list(simulation.CONTROLLERS) == list(controllers.registry())
