@@ -142,6 +142,14 @@ hub_angle_index, hub_rate_index : int
             return s;
           },
           "The Sensor index of each row of C (_core.SENSORS order).")
+      .def_property_readonly("A",
+                             [](const LqgController& c) { return Eigen::MatrixXd(c.filter().A()); })
+      .def_property_readonly("B",
+                             [](const LqgController& c) { return Eigen::MatrixXd(c.filter().B()); })
+      .def_property_readonly("C",
+                             [](const LqgController& c) { return Eigen::MatrixXd(c.filter().C()); })
+      .def_property_readonly(
+          "filter_gain", [](const LqgController& c) { return Eigen::MatrixXd(c.filter().gain()); })
       .def_property_readonly("states", &LqgController::states)
       .def_property_readonly("gain", &LqgController::gain)
       .def_property_readonly("feedthrough", &LqgController::feedthrough)

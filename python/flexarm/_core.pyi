@@ -588,12 +588,24 @@ class LqgController:
         Torque (N m) at t_k from the readings y (one per sensor, in the order of `sensors`) and the reference r (rad), r' (rad/s); then the estimate is x^_{k+1|k}.
         """
     @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def C(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
     def estimate(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         x^_{k+1|k} after step() (x^_{0|-1} after reset()).
         """
     @property
     def feedthrough(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def filter_gain(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
     @property
     def form(self) -> str:

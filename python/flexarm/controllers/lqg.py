@@ -322,6 +322,34 @@ def build(scenario: Scenario) -> Any:
     return design(scenario).controller()
 
 
+def reference_law(model: Any, controller: Any) -> Any:
+    """The law of docs/estimation.md written out in NumPy at regulation (r = 0), for
+    ``flexarm verify``: the noise-free sensors from the exact state, y = C_y x + C_y' x' with
+    x' = A x + b u_{k-1}, then the filter and the gain of the C++ law (its matrices)."""
+    A, B, C, L = (np.asarray(getattr(controller, k)) for k in ("A", "B", "C", "filter_gain"))
+    K, D = np.asarray(controller.gain), np.asarray(controller.feedthrough)
+    plant = _core.make_plant(model)
+    rows = list(controller.sensors)
+    c_y, c_rate = np.asarray(plant.sensors)[rows], np.asarray(plant.sensor_rates)[rows]
+    a, b = np.asarray(plant.A), np.asarray(plant.b).reshape(-1)
+    current = controller.form == "current"
+    memory = {"z": np.zeros(A.shape[0]), "u": 0.0}
+
+    def law(k: int, x: np.ndarray, hist: Any) -> float:
+        if k == 0:
+            memory["z"], memory["u"] = np.zeros(A.shape[0]), 0.0
+        z, u_prev = memory["z"], memory["u"]
+        y = c_y @ x + c_rate @ (a @ x + b * u_prev)
+        innovation = y - D * u_prev - C @ z
+        used = z + L @ innovation if current else z
+        u = float(-K @ used)
+        memory["z"] = A @ used + B[:, 0] * u + (0.0 if current else L @ innovation)
+        memory["u"] = u
+        return u
+
+    return law
+
+
 CONTROLLER = Controller(
     name="lqg",
     description="LQG: Kalman filter on [controllers.lqg] sensors + discrete LQR on its estimate",
@@ -330,5 +358,6 @@ CONTROLLER = Controller(
     table="lqg",
     label="LQG",
     order=60,
+    reference_law=reference_law,
     validate=validate,
 )

@@ -108,6 +108,11 @@ class KalmanFilter {
   int outputs() const noexcept { return static_cast<int>(C_.rows()); }
   int inputs() const noexcept { return static_cast<int>(B_.cols()); }
   KalmanForm form() const noexcept { return form_; }
+  /// The filter's model and gain as given (the safe state's after bad input).
+  const StateMatrix& A() const noexcept { return A_; }
+  const InputMatrix& B() const noexcept { return B_; }
+  const OutputMatrix& C() const noexcept { return C_; }
+  const GainMatrix& gain() const noexcept { return gain_; }
 
   /// Sets the estimate x^_{0|-1} (size states()).
   template <class Derived>
