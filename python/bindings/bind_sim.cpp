@@ -23,7 +23,8 @@ namespace py = pybind11;
 
 namespace flexarm::python {
 
-namespace {
+// The helpers down to parse_batch_items() are shared with bind_batch_metrics.cpp
+// (bindings.hpp).
 
 constexpr const char* kSensorNames[runtime::kNumSensors] = {
     "hub_angle", "hub_rate", "tip_deflection", "root_strain", "tip_acceleration"};
@@ -119,14 +120,47 @@ Signals signals_from_dict(const py::dict& d) {
                       get("sensors"), get("reference_acceleration"), get("shaper_weights"));
 }
 
-/// AmmModel, LinearPlant or GeneralPlant as a plant.
+/// AmmModel, NonlinearModel, LinearPlant or GeneralPlant as a plant.
 Plant as_plant(const py::handle& obj) {
   if (py::isinstance<AmmModel>(obj)) return make_plant(obj.cast<const AmmModel&>());
+  if (py::isinstance<NonlinearModel>(obj)) return make_plant(obj.cast<const NonlinearModel&>());
   if (py::isinstance<LinearPlant>(obj)) return obj.cast<LinearPlant>();
   if (py::isinstance<GeneralPlant>(obj)) return obj.cast<GeneralPlant>();
-  throw InvalidArgument("model must be an AmmModel, LinearPlant or GeneralPlant, got " +
-                        py::str(py::type::of(obj)).cast<std::string>());
+  throw InvalidArgument(
+      "model must be an AmmModel, NonlinearModel, LinearPlant or GeneralPlant, got " +
+      py::str(py::type::of(obj)).cast<std::string>());
 }
+
+BatchInput parse_batch_items(const py::list& items) {
+  BatchInput in;
+  in.items.reserve(items.size());
+  for (const py::handle item : items) {
+    const auto entry = item.cast<py::tuple>();
+    if (entry.size() != 3 && entry.size() != 4) {
+      throw InvalidArgument("each batch item must be (model, controller, x0) or (model, "
+                            "controller, x0, signals), got " +
+                            std::to_string(entry.size()) + " entries");
+    }
+    BatchItem b;
+    if (py::isinstance<AmmModel>(entry[0])) {
+      b.model = entry[0].cast<const AmmModel*>();
+    } else {
+      in.plants.push_back(std::make_unique<Plant>(as_plant(entry[0])));
+      b.plant = in.plants.back().get();
+    }
+    b.controller = entry[1].cast<Controller>();
+    b.x0 = entry[2].cast<Eigen::VectorXd>();
+    if (entry.size() == 4) b.signals = signals_from_dict(entry[3].cast<py::dict>());
+    in.any_signals = in.any_signals || !b.signals.empty();
+    in.items.push_back(std::move(b));
+  }
+  in.first_states = in.items.empty() ? 0
+                    : in.items[0].plant ? plant_states(*in.items[0].plant)
+                                        : in.items[0].model->n_states();
+  return in;
+}
+
+namespace {
 
 py::dict to_dict(SimulationResult&& r) {
   py::dict out;
@@ -203,7 +237,11 @@ void bind_sim(py::module_& m) {
                            "x' = f(t, x, u, w) stepped stage by stage (RK4) or by CVODE; "
                            "make_general_plant(model) gives the AMM's in this form.")
       .def_property_readonly("n_states", &GeneralPlant::n_states);
-  m.def("make_plant", &make_plant, py::arg("model"), "The AMM model as a LinearPlant.");
+  m.def("make_plant", py::overload_cast<const AmmModel&>(&make_plant), py::arg("model"),
+        "The AMM model as a LinearPlant.");
+  m.def("make_plant", py::overload_cast<const NonlinearModel&>(&make_plant), py::arg("model"),
+        "The nonlinear model as a GeneralPlant: f is NonlinearModel.rhs with the tip force, "
+        "stepped stage by stage by RK4 or by CVODE (docs/theory.md, Sec. 6).");
   m.def("make_general_plant", &make_general_plant, py::arg("model"),
         "The AMM model as a GeneralPlant given by its right-hand side A x + b u + e w.");
   m.attr("SENSORS") = py::make_tuple(kSensorNames[0], kSensorNames[1], kSensorNames[2],
@@ -211,7 +249,7 @@ void bind_sim(py::module_& m) {
   m.attr("DIVERGENCE_FACTOR") = kDivergenceFactor;
 
   def_simulate(
-      m, "an AmmModel, LinearPlant or GeneralPlant",
+      m, "an AmmModel, NonlinearModel, LinearPlant or GeneralPlant",
       [](const py::object& model, const Controller& controller,
          const Eigen::Ref<const Eigen::VectorXd>& x0, double rate_hz, double duration_s,
          long long substeps, const std::string& integrator, double rtol, double atol,
@@ -240,8 +278,14 @@ void bind_sim(py::module_& m) {
 
 Parameters
 ----------
+<<<<<<< HEAD
+model : AmmModel | NonlinearModel | LinearPlant | GeneralPlant
+    A NonlinearModel runs as a GeneralPlant (make_plant): stage-by-stage RK4 or CVODE.
+controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | SumController
+=======
 model : AmmModel | LinearPlant | GeneralPlant
 controller : OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController
+>>>>>>> main
 x0 : ndarray, shape (n_states,)
     Initial state in the model's ordering [theta, q, theta', q'].
 rate_hz : float
@@ -277,35 +321,11 @@ dict
       [](const py::list& items, double rate_hz, double duration_s, long long substeps,
          const std::string& integrator, double rtol, double atol, const std::string& method,
          long max_steps, bool states, int threads, double divergence_factor) {
-        std::vector<BatchItem> batch;
-        std::vector<std::unique_ptr<Plant>> plants;  // for items given as plants
-        batch.reserve(items.size());
-        bool any_signals = false;
-        for (const py::handle item : items) {
-          const auto entry = item.cast<py::tuple>();
-          if (entry.size() != 3 && entry.size() != 4) {
-            throw InvalidArgument("each batch item must be (model, controller, x0) or (model, "
-                                  "controller, x0, signals), got " +
-                                  std::to_string(entry.size()) + " entries");
-          }
-          BatchItem b;
-          if (py::isinstance<AmmModel>(entry[0])) {
-            b.model = entry[0].cast<const AmmModel*>();
-          } else {
-            plants.push_back(std::make_unique<Plant>(as_plant(entry[0])));
-            b.plant = plants.back().get();
-          }
-          b.controller = entry[1].cast<Controller>();
-          b.x0 = entry[2].cast<Eigen::VectorXd>();
-          if (entry.size() == 4) b.signals = signals_from_dict(entry[3].cast<py::dict>());
-          any_signals = any_signals || !b.signals.empty();
-          batch.push_back(std::move(b));
-        }
+        BatchInput input = parse_batch_items(items);
+        const std::vector<BatchItem>& batch = input.items;
+        const bool any_signals = input.any_signals;
+        const int first_states = input.first_states;
         // the memory of the whole batch, counted with the states kept (an upper bound without)
-        const int first_states =
-            batch.empty() ? 0
-                          : (batch[0].plant ? plant_states(*batch[0].plant)
-                                            : batch[0].model->n_states());
         const SimulationOptions options = make_options(
             rate_hz, duration_s, substeps, integrator, rtol, atol, method, max_steps,
             divergence_factor, first_states, std::max<double>(1.0, batch.size()));
@@ -363,7 +383,8 @@ Many closed loops with the same options, run in C++ on all cores with the GIL re
 Parameters
 ----------
 items : list of (model, controller, x0) or (model, controller, x0, signals)
-    Model (AmmModel, LinearPlant or GeneralPlant), controller and initial state of each run;
+    Model (AmmModel, NonlinearModel, LinearPlant or GeneralPlant), controller and initial
+    state of each run;
     signals: a dict with the signal keywords of :func:`simulate` (reference, ..., sensors).
 rate_hz, duration_s, substeps, integrator, rtol, atol, method, max_steps
     As for :func:`simulate`, common to every run.

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AmmModel', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'LqgController', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdFeedforwardController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
+__all__: list[str] = ['AmmModel', 'BATCH_STATUS', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'LqgController', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdFeedforwardController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'simulate', 'simulate_batch', 'simulate_batch_metrics', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
 class BeamParameters:
     """
     Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
@@ -290,6 +290,7 @@ class NonlinearModel:
     gravity : float
         g, m/s^2, >= 0, in the plane of motion (theta = 0 horizontal); 0: horizontal plane.
     """
+    MAX_MODES: typing.ClassVar[int] = 10
     @staticmethod
     def from_linear(linear: AmmModel, geometric_stiffening: bool = True, gravity: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> NonlinearModel:
         """
@@ -1634,7 +1635,7 @@ def rk4_stability(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 
         'fastest_eigenvalue' (max |lambda|, rad/s), 'step' (h, s), 'amplification'
         (max |R(lambda h)|), 'stable' (bool), 'min_substeps' (smallest stable count at rate_hz).
     """
-def simulate(model: AmmModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController | LqgController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0, reference_acceleration: numpy.typing.ArrayLike | None = None, shaper_weights: numpy.typing.ArrayLike | None = None) -> dict:
+def simulate(model: AmmModel | NonlinearModel | LinearPlant | GeneralPlant, controller: OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController | LqgController, x0: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, *, reference: numpy.typing.ArrayLike | None = None, reference_rate: numpy.typing.ArrayLike | None = None, torque_disturbance: numpy.typing.ArrayLike | None = None, tip_force: numpy.typing.ArrayLike | None = None, noise_std: dict[str, float] | None = None, noise_seed: typing.SupportsInt = 0, saturation: typing.SupportsFloat = ..., rate_limit: typing.SupportsFloat = ..., sensors: collections.abc.Sequence[str] | None = None, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
     """
     Sampled-data closed loop: the plant integrated by RK4 or CVODE, control held over each period.
     
@@ -1673,9 +1674,15 @@ def make_general_plant(model: AmmModel) -> GeneralPlant:
     """
     The AMM model as a GeneralPlant given by its right-hand side A x + b u + e w.
     """
+@typing.overload
 def make_plant(model: AmmModel) -> LinearPlant:
     """
     The AMM model as a LinearPlant.
+    """
+@typing.overload
+def make_plant(model: NonlinearModel) -> GeneralPlant:
+    """
+    The nonlinear model as a GeneralPlant: f is NonlinearModel.rhs with the tip force, stepped stage by stage by RK4 or by CVODE (docs/theory.md, Sec. 6).
     """
 def simulate_batch(items: list, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, states: bool = False, threads: typing.SupportsInt | typing.SupportsIndex = 0, *, divergence_factor: typing.SupportsFloat = 0.0) -> dict:
     """
@@ -1699,6 +1706,13 @@ def simulate_batch(items: list, rate_hz: typing.SupportsFloat | typing.SupportsI
         'errors': a list with None for each run that completed and the error message for each
         that did not (its rows are NaN); 'error_kinds': None, 'invalid' (bad input, a ValueError
         for a single run), 'numerical' (divergence) or 'other'.
+    """
+def simulate_batch_metrics(items: list, residual_from_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, duration_s: typing.SupportsFloat | typing.SupportsIndex = 2.0, substeps: typing.SupportsInt | typing.SupportsIndex = 1, integrator: str = 'rk4', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, method: str = 'bdf', max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, threads: typing.SupportsInt | typing.SupportsIndex = 0, *, divergence_factor: typing.SupportsFloat | typing.SupportsIndex = 0.0, settling_band: typing.SupportsFloat | typing.SupportsIndex = 0.02, steady_window: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> dict:
+    """
+    :func:`simulate_batch` that returns each run's metrics instead of its trajectories (C++,
+    all cores, the GIL released; memory: a few trajectories per thread). Returns a dict of
+    (B,) arrays: 'status' (int8 index into BATCH_STATUS), 'stable', 'settling_time_s',
+    'tip_peak', 'tip_rms', 'torque_peak', 'residual', and 'errors' (list).
     """
 def solve_care(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], B: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], R: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], N: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, balance: bool = True, scale: bool = True, max_refinement_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_residual: typing.SupportsFloat | typing.SupportsIndex = 1e-06, axis_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, rank_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> CareResult:
     """
@@ -1780,6 +1794,7 @@ def zoh_discretize(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m,
     -------
     ZohDiscretization
     """
+BATCH_STATUS: tuple = ('ok', 'invalid', 'numerical', 'other', 'divergent')
 DIVERGENCE_FACTOR: float = 1000000.0
 class _Limits:
     """

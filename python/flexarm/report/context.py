@@ -14,6 +14,7 @@ from flexarm.analysis import Spectrum, psd, psd_peaks, trajectory_metrics
 from flexarm.config import Scenario
 from flexarm.controllers import lqr as lqr_controller
 from flexarm.lqr import LqrComparison
+from flexarm.readings import Study, run_study
 from flexarm.simulation import Trajectory, run_many
 from flexarm.stability import DelayStability, delay_stability
 
@@ -62,6 +63,8 @@ class ReportContext:
     metrics: dict[str, dict[str, Any]]
     open_loop_peaks_hz: np.ndarray
     progress: Callable[[str], None] = field(default=lambda message: None)
+    #: Runs left out because they did not complete (on a nonlinear plant), with the reason.
+    left_out: dict[str, str] = field(default_factory=dict)
 
     @property
     def closed_loop(self) -> list[str]:
@@ -81,6 +84,13 @@ class ReportContext:
     def lqr(self) -> LqrComparison:
         """The LQR gain designed on the model beside the paper's printed one."""
         return lqr_controller.compare_with_paper(self.scenario)
+
+    @cached_property
+    def readings(self) -> Study:
+        """The readings study of the scenario (with fewer than 2 modes only the scenario as
+        given): the paper table and the readings section share it."""
+        self.progress("  readings study (every reading of the paper's open choices)")
+        return run_study(self.scenario, None if self.scenario.n_modes >= 2 else [])
 
     @cached_property
     def divergent(self) -> frozenset[str]:
@@ -103,7 +113,11 @@ def build_context(
     analysis = scenario.tables.analysis
     spectra: dict[str, Spectrum] = {}
     progress(f"  simulating {', '.join(controllers)} (one C++ batch)")
-    trajectories = run_many(scenario, controllers)
+    # on the nonlinear plant an unstable law (the paper's printed LQR gain) bends the beam out
+    # of the model's range: that run is left out and said so, instead of ending the report
+    left_out: dict[str, str] | None = None if scenario.tables.model.kind == "linear" else {}
+    trajectories = run_many(scenario, controllers, left_out)
+    controllers = tuple(trajectories)
     for name in controllers:
         spectra[name] = psd(
             trajectories[name].tip_deflection,
@@ -122,4 +136,4 @@ def build_context(
         )
         for name, traj in trajectories.items()
     }
-    return ReportContext(scenario, trajectories, spectra, metrics, peaks, progress)
+    return ReportContext(scenario, trajectories, spectra, metrics, peaks, progress, left_out or {})
