@@ -555,6 +555,7 @@ class SumController:
         ...
     @property
     def parts(self) -> list[OpenLoop | PdController | DelayedFeedbackController | StateFeedbackController | PdSaturatedController | SumController | PdFeedforwardController | LqgController]:
+        ...
 class LqgController:
     """
     LQG output feedback: a steady-state Kalman filter on the listed sensors and u = -K (x^ - x_r) on its estimate (runtime/lqg.hpp, docs/estimation.md).
