@@ -81,7 +81,7 @@ def _discrete_comparison(
             tip = designed.tip_deflection
         else:
             law = _core.StateFeedbackController(gain.K)
-            tip = _core.simulate(s.model, law, s.initial_state, **options(s))["outputs"][:, 2]
+            tip = _core.simulate(s.plant, law, s.initial_state, **options(s))["outputs"][:, 2]
         rms = float(np.sqrt(np.mean(np.square(tip))))
         metrics[name] = {"sampled_spectral_radius": gain.sampled_spectral_radius, "tip_rms_m": rms}
         rows.append(

@@ -117,7 +117,7 @@ def compare(scenario: Scenario, scales: tuple[float, ...] = NOISE_SCALES) -> Out
                     designs[case.key] = lqg.design(variant)
             else:
                 law = fixed[case.key]
-            items.append((scenario.model, law, scenario.initial_state, noisy.signals))
+            items.append((scenario.plant, law, scenario.initial_state, noisy.signals))
             keys.append(case.key)
     check_run_size(scenario, len(items))
     result = _core.simulate_batch(items, states=False, **options(scenario))
