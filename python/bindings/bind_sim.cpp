@@ -29,8 +29,6 @@ namespace flexarm::python {
 constexpr const char* kSensorNames[runtime::kNumSensors] = {
     "hub_angle", "hub_rate", "tip_deflection", "root_strain", "tip_acceleration"};
 
-}  // namespace
-
 int sensor_index(const std::string& name) {
   for (int s = 0; s < runtime::kNumSensors; ++s) {
     if (name == kSensorNames[s]) return s;
@@ -38,8 +36,6 @@ int sensor_index(const std::string& name) {
   throw InvalidArgument("sensor must be one of hub_angle, hub_rate, tip_deflection, "
                         "root_strain, tip_acceleration; got '" + name + "'");
 }
-
-namespace {
 
 // substeps arrives as a 64-bit integer so that a huge count is refused by the limit (a
 // ValueError naming it) rather than by pybind11's conversion to int (a TypeError).
