@@ -187,10 +187,18 @@ def test_designs_agree_with_python_control_on_an_independent_discretisation():
     RN = np.diag(design.noise_std**2)
     L_ref, P_ref, _ = control.dlqe(phi, G, design.C, np.array([[1e-6]]), RN)
     P = design.P
-    np.testing.assert_allclose(P, P_ref, rtol=1e-6, atol=1e-9 * np.abs(P_ref).max())
+
+    def residual(X: np.ndarray) -> float:  # of the filter's DARE, relative
+        F = phi @ X @ design.C.T
+        R = phi @ X @ phi.T - X - F @ np.linalg.solve(design.C @ X @ design.C.T + RN, F.T)
+        return float(np.linalg.norm(R + 1e-6 * G @ G.T) / np.linalg.norm(phi @ X @ phi.T))
+
+    # P spans 4 decades (RN down to 1e-14): SciPy's solution is good to its residual only
+    assert residual(P) <= max(residual(P_ref), 1e-13)
+    np.testing.assert_allclose(P, P_ref, rtol=1e-4, atol=1e-6 * np.abs(P_ref).max())
     M_ref = P_ref @ design.C.T @ np.linalg.inv(design.C @ P_ref @ design.C.T + RN)
     np.testing.assert_allclose(
-        design.filter_gain, M_ref, rtol=1e-6, atol=1e-9 * np.abs(M_ref).max()
+        design.filter_gain, M_ref, rtol=1e-4, atol=1e-6 * np.abs(M_ref).max()
     )
     np.testing.assert_allclose(phi @ M_ref, L_ref, rtol=1e-6, atol=1e-9 * np.abs(L_ref).max())
 

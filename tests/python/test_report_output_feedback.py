@@ -43,8 +43,9 @@ def test_the_batch_agrees_with_single_runs_of_each_law(built):
     lqr_rms = m["controllers"]["lqr"]["tip_rms_m"]
     np.testing.assert_allclose(lqr_rms, lqr_rms[0], rtol=1e-12)
     assert lqr_rms[0] == pytest.approx(_rms(run(scenario, "lqr")), rel=1e-12)
-    # ... while every law that reads sensors does worse at 100x the noise than at 0.1x
-    for key in ("dfs", "pd", "lqg_strain", "lqg_accel"):
+    # ... while the fixed laws on sensors do worse at 100x the noise than at 0.1x (the LQG
+    # filters are redesigned for each level, so theirs need not grow)
+    for key in ("dfs", "pd"):
         rms = m["controllers"][key]["tip_rms_m"]
         assert rms[-1] > rms[0], key
 
@@ -59,7 +60,8 @@ def test_estimator_poles_are_python_controls(built):
         d = lqg.design(noisy.with_overrides(case.overrides))
         QN, RN = np.array([[d.torque_noise**2]]), np.diag(d.noise_std**2)
         _, _, E_ref = control.dlqe(d.A, d.G, d.C, QN, RN)
-        assert_same_set(poles[case.key], E_ref, rtol=1e-6, atol=1e-9)
+        # poles near z = 1 move by the error of SciPy's P (see test_lqg.py): 1e-5
+        assert_same_set(poles[case.key], E_ref, rtol=1e-5, atol=1e-9)
 
 
 def test_the_tables_and_the_figure(built):
