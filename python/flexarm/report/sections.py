@@ -17,6 +17,7 @@ from flexarm.report.figures import label, reduction_bar_figure, response_figure
 from flexarm.report.lqr import lqr_section
 from flexarm.report.maneuver import maneuver_section
 from flexarm.report.nonlinear import nonlinear_section
+from flexarm.report.output_feedback import output_feedback_section
 from flexarm.report.paper import paper_section
 from flexarm.report.readings import readings_section
 from flexarm.report.stability import stability_section
@@ -293,6 +294,7 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     nonlinear_section,
     convergence_section,
     verification_section,
+    output_feedback_section,
 ]
 
 
