@@ -41,4 +41,8 @@ struct BatchInput {
 /// The list of (model, controller, x0[, signals]) tuples of simulate_batch().
 BatchInput parse_batch_items(const pybind11::list& items);
 
+/// The index of a sensor name of _core.SENSORS (runtime::Sensor); InvalidArgument naming the
+/// allowed ones otherwise (bind_sim.cpp).
+int sensor_index(const std::string& name);
+
 }  // namespace flexarm::python

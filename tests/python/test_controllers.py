@@ -74,6 +74,7 @@ def test_the_registry_holds_the_modules_in_listing_order():
         "pd",
         "pd-saturated",
         "pd-ff",
+        "lqg",
     ]
     assert list(simulation.CONTROLLERS) == list(controllers.registry())
     assert simulation.DESCRIPTIONS["pd"] == "collocated PD, u = -(Kp theta + Kd theta')"

@@ -9,6 +9,7 @@
 #include "flexarm/runtime/error.hpp"
 #include "flexarm/runtime/input_shaper.hpp"
 #include "flexarm/runtime/kalman.hpp"
+#include "flexarm/runtime/lqg.hpp"
 #include "flexarm/runtime/measurement.hpp"
 #include "flexarm/runtime/pd.hpp"
 #include "flexarm/runtime/pd_feedforward.hpp"
