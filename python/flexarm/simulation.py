@@ -232,19 +232,27 @@ def run_many(
         elif kind is not None:
             raise FlexarmError(f"{name}: {error}")
     return {
-        name: Trajectory(
-            name,
-            scenario.n_modes,
-            result["time"],
-            result["states"][i],
-            result["control"][i],
-            result["outputs"][i],
-            result["measurements"][i] if "measurements" in result else None,
-            tracked_reference(signals),
-        )
+        name: batch_trajectory(result, i, name, scenario.n_modes, signals)
         for i, name in enumerate(controllers)
         if failed is None or name not in failed
     }
+
+
+def batch_trajectory(
+    result: Mapping[str, Any], i: int, controller: str, n_modes: int, signals: Mapping[str, Any]
+) -> Trajectory:
+    """Item ``i`` of a ``_core.simulate_batch(..., states=True)`` result as a Trajectory;
+    ``signals`` are the item's (its tracked reference)."""
+    return Trajectory(
+        controller,
+        n_modes,
+        result["time"],
+        result["states"][i],
+        result["control"][i],
+        result["outputs"][i],
+        result["measurements"][i] if "measurements" in result else None,
+        tracked_reference(signals),
+    )
 
 
 def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None:

@@ -13,8 +13,13 @@ import numpy as np
 from flexarm import _core
 from flexarm.config import Scenario
 from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
-from flexarm.signals import tracked_reference
-from flexarm.simulation import Trajectory, call_interruptibly, make_controller, options
+from flexarm.simulation import (
+    Trajectory,
+    batch_trajectory,
+    call_interruptibly,
+    make_controller,
+    options,
+)
 
 __all__ = [
     "DEFAULT_SLEW",
@@ -183,15 +188,6 @@ def run_slews(
         if kind is not None:
             raise FlexarmError(f"slew {label!r} under {controller}: {error}")
     return {
-        label: Trajectory(
-            controller,
-            s.n_modes,
-            result["time"],
-            result["states"][i],
-            result["control"][i],
-            result["outputs"][i],
-            result["measurements"][i] if "measurements" in result else None,
-            tracked_reference(s.signals),
-        )
+        label: batch_trajectory(result, i, controller, s.n_modes, s.signals)
         for i, (label, s) in enumerate(runs.items())
     }

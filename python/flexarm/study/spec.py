@@ -38,6 +38,7 @@ from flexarm import _core, controllers
 from flexarm.config import Scenario, read_toml, scenario_from_mapping, short_repr
 from flexarm.exceptions import ScenarioError
 from flexarm.schema import check_choice, check_number
+from flexarm.sweep import SWEEPABLE
 
 __all__ = ["DISTRIBUTIONS", "METRICS", "TARGET_METRICS", "StudySpec", "load_study"]
 
@@ -62,17 +63,8 @@ METRICS: dict[str, str] = {
 #: Metrics a target may bound from above.
 TARGET_METRICS = tuple(METRICS)
 
-#: Tables whose keys may be uncertain (those a sweep may vary: docs/studies.md).
-_VARIABLE_TABLES = (
-    "beam",
-    "model",
-    "initial_state",
-    "controllers",
-    "reference",
-    "disturbance",
-    "noise",
-    "actuator",
-)
+#: Tables whose keys may be uncertain: those a sweep may vary (docs/studies.md).
+_VARIABLE_TABLES = SWEEPABLE
 
 
 @dataclass(frozen=True)
