@@ -24,7 +24,16 @@ from flexarm.controllers import dfs
 
 
 def setup(n_modes: int, substeps: int):
-    s = load_scenario(overrides={"model.n_modes": n_modes, "simulation.substeps": substeps})
+    # zeta1 = 1 % stiffness-proportional (the reading these timings were first taken with):
+    # with the default zeta1 = 4.67 % mode 10 is overdamped, its fast real root (29,000 rad/s)
+    # needs 11 RK4 substeps at 1 kHz; the time per step does not depend on the reading
+    s = load_scenario(
+        overrides={
+            "model.n_modes": n_modes,
+            "simulation.substeps": substeps,
+            "model.damping.zeta1": 0.01,
+        }
+    )
     model = s.model
     A, B = model.A, model.B[:, 0]
     k = s.tables.controllers["dfs"].k
