@@ -65,24 +65,27 @@ class ReferenceTable:
     """``[reference]``: the hub-angle reference r(t), a rest-to-rest move from 0 to ``angle``."""
 
     kind: str = param("none", "profile (none: regulate to 0)", choices=REFERENCE_KINDS)
-    angle: float = param(0.0, "the move, rad")
+    angle: float = param(0.0, "the move, rad", lo=-1e3, hi=1e3)
     start_s: float = param(0.0, "when the move starts, s", lo=0.0)
     duration_s: float = param(1.0, "move time, s (cycloidal)", lo=0.0, lo_open=True)
-    max_rate: float = param(1.0, "|r'| limit, rad/s (trapezoidal, s_curve)", lo=0.0, lo_open=True)
-    max_acceleration: float = param(
-        10.0, "|r''| limit, rad/s^2 (trapezoidal, s_curve)", lo=0.0, lo_open=True
+    max_rate: float = param(
+        1.0, "|r'| limit, rad/s (trapezoidal, s_curve)", lo=0.0, lo_open=True, hi=1e4
     )
-    max_jerk: float = param(200.0, "|r'''| limit, rad/s^3 (s_curve)", lo=0.0, lo_open=True)
+    max_acceleration: float = param(
+        10.0, "|r''| limit, rad/s^2 (trapezoidal, s_curve)", lo=0.0, lo_open=True, hi=1e8
+    )
+    max_jerk: float = param(200.0, "|r'''| limit, rad/s^3 (s_curve)", lo=0.0, lo_open=True, hi=1e12)
     torque_limit: float = param(
         0.5,
         "u_max, N m (bang_bang: the torque of the move about the rigid inertia)",
         lo=0.0,
         lo_open=True,
+        hi=1e6,
     )
     shaper: str = param("none", "input shaper run in the loop on r, r', r''", choices=SHAPERS)
     shaper_modes: int = param(1, "modes the shaper is designed on, from the first", lo=1)
     shaper_vtol: float = param(
-        0.05, "tolerable vibration of the EI kinds, in (0, 1)", lo=0.0, lo_open=True
+        0.05, "tolerable vibration of the EI kinds, in (0, 1)", lo=0.0, lo_open=True, hi=1.0
     )
     shaper_frequencies_hz: tuple[float, ...] = param(
         (), "design the shaper on these frequencies, Hz, instead of the model's modes"
@@ -96,9 +99,9 @@ class ReferenceTable:
 class DisturbanceTable:
     """``[disturbance]``: steps of hub torque and of tip force, held from their start time."""
 
-    torque: float = param(0.0, "hub torque disturbance, N m (added to u)")
+    torque: float = param(0.0, "hub torque disturbance, N m (added to u)", lo=-1e6, hi=1e6)
     torque_start_s: float = param(0.0, "when the torque disturbance starts, s", lo=0.0)
-    tip_force: float = param(0.0, "transverse force at the tip, N")
+    tip_force: float = param(0.0, "transverse force at the tip, N", lo=-1e6, hi=1e6)
     tip_force_start_s: float = param(0.0, "when the tip force starts, s", lo=0.0)
     tip_force_duration_s: float = param(
         0.0, "how long the tip force lasts, s (0: to the end of the run)", lo=0.0
@@ -111,11 +114,11 @@ class NoiseTable:
     unit; counter-based, so a run's noise depends on (seed, sample, sensor) alone."""
 
     seed: int = param(0, "noise seed", lo=0)
-    hub_angle: float = param(0.0, "rad", lo=0.0)
-    hub_rate: float = param(0.0, "rad/s", lo=0.0)
-    tip_deflection: float = param(0.0, "m", lo=0.0)
-    root_strain: float = param(0.0, "strain (dimensionless)", lo=0.0)
-    tip_acceleration: float = param(0.0, "m/s^2", lo=0.0)
+    hub_angle: float = param(0.0, "rad", lo=0.0, hi=1e3)
+    hub_rate: float = param(0.0, "rad/s", lo=0.0, hi=1e6)
+    tip_deflection: float = param(0.0, "m", lo=0.0, hi=1e3)
+    root_strain: float = param(0.0, "strain (dimensionless)", lo=0.0, hi=1.0)
+    tip_acceleration: float = param(0.0, "m/s^2", lo=0.0, hi=1e9)
     hub_angle_counts_per_rev: int = param(
         0,
         "encoder counts per revolution: the hub angle read in steps of 2 pi / counts, rad "
@@ -133,8 +136,8 @@ class NoiseTable:
 class ActuatorTable:
     """``[actuator]``: the hub motor's limits (0: none)."""
 
-    saturation: float = param(0.0, "|u| limit, N m (0: none)", lo=0.0)
-    rate_limit: float = param(0.0, "|du/dt| limit, N m/s (0: none)", lo=0.0)
+    saturation: float = param(0.0, "|u| limit, N m (0: none)", lo=0.0, hi=1e6)
+    rate_limit: float = param(0.0, "|du/dt| limit, N m/s (0: none)", lo=0.0, hi=1e12)
     delay_samples: int = param(
         0,
         "computation delay: control periods between measurement and actuation (0: none)",

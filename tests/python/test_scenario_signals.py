@@ -3,6 +3,8 @@ against closed forms and against the loop driven with the same arrays by hand.""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -109,13 +111,16 @@ def test_saturation_bounds_the_torque_and_matches_the_loop_given_by_hand():
     [
         ("reference.kind", "ramp", "reference.kind must be one of none, step"),
         ("reference.duration_s", 0.0, "reference.duration_s must be finite and > 0"),
-        ("noise.hub_angle", -1.0, "noise.hub_angle must be finite and >= 0"),
-        ("actuator.saturation", -0.1, "actuator.saturation must be finite and >= 0"),
+        ("noise.hub_angle", -1.0, "noise.hub_angle must be finite and in [0, 1000]"),
+        ("actuator.saturation", -0.1, "actuator.saturation must be finite and in [0, 1e+06]"),
         ("disturbance.torque_start_s", -1.0, "disturbance.torque_start_s must be finite and >= 0"),
+        ("reference.angle", 1e300, "reference.angle must be finite and in [-1000, 1000]"),
+        ("disturbance.torque", -1e300, "disturbance.torque must be finite and in [-1e+06, 1e+06]"),
+        ("noise.hub_angle", 1e300, "noise.hub_angle must be finite and in [0, 1000]"),
     ],
 )
 def test_bad_signal_keys_are_named(key, value, words):
-    with pytest.raises(flexarm.ScenarioError, match=words.replace(".", r"\.")):
+    with pytest.raises(flexarm.ScenarioError, match=re.escape(words)):
         load_scenario(overrides={key: value})
 
 
