@@ -15,7 +15,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -218,30 +218,34 @@ def _read_top(name: str, value: Any) -> Any:
     return read_table(_TABLES[name], value, name, error=ScenarioError)
 
 
-def _read_controllers(
-    given: Any, only: Any = None, previous: Mapping[str, Any] | None = None
-) -> dict[str, Any]:
-    """The controllers' tables (those named in ``only``, the others kept from ``previous``)."""
+def _controller_schema(table: str, schemas: Mapping[str, type]) -> type:
+    """The dataclass of ``[controllers.<table>]``. @raises ScenarioError for no such table."""
+    if table not in schemas:
+        raise ScenarioError(
+            f"unknown key 'controllers.{table}' (allowed here: {', '.join(sorted(schemas))})"
+        )
+    return schemas[table]
+
+
+def _read_controller(table: str, value: Any, schemas: Mapping[str, type]) -> Any:
+    """One controller's table, ``[controllers.<table>]``, read and checked."""
+    cls = _controller_schema(table, schemas)
+    if not isinstance(value, Mapping):
+        raise ScenarioError(f"controllers.{table} must be a table, got {value!r}")
+    return read_table(cls, value, f"controllers.{table}", error=ScenarioError)
+
+
+def _read_controllers(given: Any) -> dict[str, Any]:
+    """Every controller's table: those ``given``, in their order, then the defaults."""
     if not isinstance(given, Mapping):
         raise ScenarioError(f"controllers must be a table, got {given!r}")
     schemas = _controller_tables()
-    for key in given:
-        if key not in schemas:
-            raise ScenarioError(
-                f"unknown key 'controllers.{key}' (allowed here: {', '.join(sorted(schemas))})"
-            )
-    params = {}
-    for table in [*given, *(t for t in schemas if t not in given)]:  # keep the file's order
-        if previous is not None and only is not None and table not in only and table in previous:
-            params[table] = previous[table]
-            continue
-        value = given.get(table, {})
-        if not isinstance(value, Mapping):
-            raise ScenarioError(f"controllers.{table} must be a table, got {value!r}")
-        params[table] = read_table(
-            schemas[table], value, f"controllers.{table}", error=ScenarioError
-        )
-    return params
+    for key in given:  # an unknown table before any value is read
+        _controller_schema(key, schemas)
+    return {
+        table: _read_controller(table, given.get(table, {}), schemas)
+        for table in [*given, *(t for t in schemas if t not in given)]
+    }
 
 
 def _check_top_keys(data: Mapping[str, Any]) -> None:
@@ -283,17 +287,23 @@ def _default_data() -> dict[str, Any]:
     return data
 
 
-def _merge(base: dict[str, Any], override: Mapping[str, Any], prefix: str = "") -> None:
-    """Merge ``override`` into ``base`` (both TOML-like trees). Only the shape is checked here:
-    a table given a plain value; the values are checked when the tables are read."""
+def _merged(
+    base: Mapping[str, Any], override: Mapping[str, Any], prefix: str = ""
+) -> dict[str, Any]:
+    """``base`` with ``override`` merged on top (both TOML-like trees), copying only the tables
+    the override reaches: the others are shared with ``base``, which is left as it was (sweeps
+    and studies make thousands of these). Only the shape is checked here: a table given a
+    plain value; the values are checked when the tables are read."""
+    out = dict(base)
     for key, value in override.items():
         dotted = f"{prefix}{key}"
         if isinstance(base.get(key), dict):
             if not isinstance(value, Mapping):
                 raise ScenarioError(f"{dotted} must be a table, got {short_repr(value)}")
-            _merge(base[key], value, dotted + ".")
+            out[key] = _merged(base[key], value, dotted + ".")
         else:
-            base[key] = _copy_tree(value) if isinstance(value, Mapping) else value
+            out[key] = _copy_tree(value) if isinstance(value, Mapping) else value
+    return out
 
 
 # No valid scenario nests tables deeper than this; below it a tree is not copied (it will be
@@ -395,6 +405,18 @@ def read_state_vector(
 _MODEL_CACHE: dict[str, _core.AmmModel] = {}
 _MODEL_CACHE_SIZE = 256
 
+#: The tables each derived value of a scenario (a cached property) is computed from: a
+#: scenario made by :meth:`Scenario.with_overrides` shares those of its base whose tables the
+#: overrides did not touch.
+_DERIVED_FROM: dict[str, frozenset[str]] = {
+    "model": frozenset({"beam", "model"}),
+    "nonlinear_model": frozenset({"beam", "model"}),
+    "initial_state": frozenset({"initial_state", "model"}),
+    "signals": frozenset(
+        {"beam", "model", "simulation", "reference", "disturbance", "noise", "actuator"}
+    ),
+}
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -407,38 +429,58 @@ class Scenario:
     source: str = "built-in paper scenario"
     #: Given only by :meth:`with_overrides`, which re-reads just the tables it changes.
     tables: ScenarioTables = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+    #: Given only by :meth:`with_overrides`: the scenario it starts from and the tables it
+    #: changed (``controllers.<table>`` for a controller's), to share and check the rest.
+    derived_from: InitVar[tuple[Scenario, frozenset[str]] | None] = None
     _cache: dict[str, Any] = field(init=False, repr=False, compare=False, default_factory=dict)
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, derived_from: tuple[Scenario, frozenset[str]] | None) -> None:
         if self.tables is None:
             tables = read_tables(self.data)
             object.__setattr__(self, "tables", tables)
             object.__setattr__(self, "data", _as_data(tables))  # the values as read (1 -> 1.0)
-        self._validate()
+        touched = None
+        if derived_from is not None:
+            base, touched = derived_from
+            for name, tables_read in _DERIVED_FROM.items():
+                if name in base.__dict__ and touched.isdisjoint(tables_read):
+                    self.__dict__[name] = base.__dict__[name]  # what cached_property stores
+        self._validate(touched)
 
     # ---- construction -----------------------------------------------------------------
     def with_overrides(self, overrides: Mapping[str, Any], source: str | None = None) -> Scenario:
         """A new scenario with dotted-key overrides, e.g. ``{"model.n_modes": 4}``.
 
-        Only the tables the overrides touch are copied and read again (sweeps make thousands
-        of these); the others are shared with this scenario, which is immutable."""
+        Only the tables the overrides touch are copied, read and checked again, and only the
+        derived values (the model, x0, the signals) that depend on them are computed again
+        (sweeps and studies make thousands of these); the rest is shared with this scenario,
+        which is immutable."""
         nested = _dotted_to_nested(overrides)
         _check_top_keys(nested)
-        data = dict(self.data)
-        for key in nested:
-            if isinstance(data.get(key), dict):
-                data[key] = _copy_tree(data[key])
-        _merge(data, nested)
-        old = self.tables
-        parts = {f.name: getattr(old, f.name) for f in dataclasses.fields(ScenarioTables)}
-        for key in nested:
+        data = _merged(self.data, nested)  # new dicts along the overrides' paths only
+        parts: dict[str, Any] = {}
+        touched: set[str] = set()
+        for key, given in nested.items():
             if key == "controllers":
-                parts[key] = _read_controllers(data[key], set(nested[key]), old.controllers)
-                data[key] = {**data[key], **_as_data({k: parts[key][k] for k in nested[key]})}
+                schemas = _controller_tables()
+                for table in given:  # an unknown table before any value is read
+                    _controller_schema(table, schemas)
+                tables = dict(self.tables.controllers)
+                for table in given:
+                    tables[table] = _read_controller(table, data[key][table], schemas)
+                    data[key][table] = _as_data(tables[table])
+                    touched.add(f"controllers.{table}")
+                parts[key] = tables
             else:
                 parts[key] = _read_top(key, data[key])
                 data[key] = _as_data(parts[key])
-        return Scenario(data, source or self.source, ScenarioTables(**parts))
+                touched.add(key)
+        return Scenario(
+            data,
+            source or self.source,
+            dataclasses.replace(self.tables, **parts),
+            (self, frozenset(touched)),
+        )
 
     def cached(self, key: str, compute: Callable[[], T]) -> T:
         """``compute()`` once per scenario: results derived from the scenario alone (a design,
@@ -561,17 +603,27 @@ class Scenario:
         return {"source": self.source, **_copy_tree(self.data), "effective": self.effective()}
 
     # ---- validation across tables -----------------------------------------------------------
-    def _validate(self) -> None:
+    def _validate(self, touched: frozenset[str] | None = None) -> None:
+        """Every check across tables; with ``touched`` (the tables with_overrides changed)
+        only those that read one of them: the others held for the scenario it started from.
+        The derived values it shares (``_DERIVED_FROM``) are not computed again."""
+
+        def changed(*tables: str) -> bool:
+            return touched is None or not touched.isdisjoint(tables)
+
         sim = self.tables.simulation
-        try:  # sizes before anything is allocated (docs/limits.md)
-            _core.limits.check_run_size(
-                sim.duration_s, sim.rate_hz, float(sim.substeps), 2 * (self.n_modes + 1)
-            )
-        except ValueError as err:
-            raise ScenarioError(f"[simulation]: {err}") from None
+        if changed("simulation", "model"):
+            try:  # sizes before anything is allocated (docs/limits.md)
+                _core.limits.check_run_size(
+                    sim.duration_s, sim.rate_hz, float(sim.substeps), 2 * (self.n_modes + 1)
+                )
+            except ValueError as err:
+                raise ScenarioError(f"[simulation]: {err}") from None
         self.initial_state  # noqa: B018 - its length against n_modes
+        # a controller's check reads its own table and the plant's (Controller.validate)
+        plant = touched is None or any(not t.startswith("controllers.") for t in touched)
         for c in controllers.registry().values():
-            if c.validate is not None:
+            if c.validate is not None and (plant or changed(f"controllers.{c.table}")):
                 c.validate(self)
         try:
             self.model  # noqa: B018 - physical checks live in the C++ model and _check_derived
@@ -653,8 +705,7 @@ def scenario_from_mapping(
 ) -> Scenario:
     """The built-in paper scenario with ``user`` (nested tables, as read from TOML) and then
     dotted-key ``overrides`` merged on top."""
-    data = _default_data()
-    _merge(data, user)
+    data = _merged(_default_data(), user)
     if overrides:
-        _merge(data, _dotted_to_nested(overrides))
+        data = _merged(data, _dotted_to_nested(overrides))
     return Scenario(data, source or "built-in paper scenario")

@@ -138,3 +138,60 @@ def test_overrides_are_checked_like_a_file():
         load_scenario().with_overrides({"controllers.dfs.k": 0.0})
     with pytest.raises(flexarm.ScenarioError, match=r"unknown key 'modle'"):
         load_scenario().with_overrides({"modle.n_modes": 3})
+
+
+_SIGNALS = {"reference.kind": "cycloidal", "reference.angle": 0.5, "noise.hub_angle": 1e-5}
+
+
+def _assert_same_signals(a, b):
+    assert a.keys() == b.keys()
+    for key in a:
+        if isinstance(a[key], dict):
+            assert a[key] == b[key], key
+        else:
+            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "shared"),
+    [
+        ({"controllers.dfs.k": 30.0}, {"initial_state", "signals"}),
+        ({"reference.angle": 0.2, "noise.seed": 7}, {"initial_state"}),
+        ({"initial_state.values": [0.01, 0.0, 0.0, 0.0, 0.0, 0.0]}, {"signals"}),
+        ({"model.n_modes": 3, "beam.payload_mass": 0.1}, set()),
+    ],
+)
+def test_derived_values_shared_or_computed_again_equal_a_full_read(overrides, shared):
+    base = load_scenario(overrides=_SIGNALS)
+    fast = base.with_overrides(overrides)
+    full = load_scenario(overrides={**_SIGNALS, **overrides})
+    # shared: the base's own objects; computed again: new ones (x0 and the signals are not
+    # cached across scenarios, so identity tells which)
+    assert (fast.initial_state is base.initial_state) == ("initial_state" in shared)
+    assert (fast.signals is base.signals) == ("signals" in shared)
+    np.testing.assert_array_equal(fast.initial_state, full.initial_state)
+    _assert_same_signals(fast.signals, full.signals)
+    for matrix in ("A", "B", "C", "natural_frequencies"):
+        np.testing.assert_array_equal(getattr(fast.model, matrix), getattr(full.model, matrix))
+
+
+def test_overrides_rerun_the_checks_that_read_what_they_touch():
+    three = load_scenario(overrides={"model.n_modes": 3, "controllers.lqr_paper.gain": [1.0] * 8})
+    # a controller's check after a change of the plant's tables, and of its own
+    with pytest.raises(flexarm.ScenarioError, match=r"lqr_paper\.gain must have .* = 6 entries"):
+        three.with_overrides({"model.n_modes": 2})
+    with pytest.raises(flexarm.ScenarioError, match=r"lqr_paper\.gain must have .* = 8 entries"):
+        three.with_overrides({"controllers.lqr_paper.gain": [1.0] * 5})
+    with pytest.raises(flexarm.ScenarioError, match=r"lqg\.noise_std must have one entry"):
+        three.with_overrides({"controllers.lqg.noise_std": [1.0, 2.0, 3.0]})
+    base = load_scenario()
+    with pytest.raises(flexarm.ScenarioError, match=r"^\[simulation\]: duration_s \* rate_hz"):
+        base.with_overrides({"simulation.duration_s": 1e9})
+    with pytest.raises(flexarm.ScenarioError, match=r"initial_state\.values must have .* 6"):
+        base.with_overrides({"initial_state.values": [0.0] * 5})
+    with pytest.raises(flexarm.ScenarioError, match=r"model\.gravity = 9\.81 m/s\^2 needs"):
+        base.with_overrides({"model.gravity": 9.81})
+    with pytest.raises(flexarm.ScenarioError, match=r"damping\.zeta1 must be a damping ratio"):
+        base.with_overrides({"model.damping.zeta1": -0.5})
+    with pytest.raises(flexarm.ScenarioError, match=r"unknown key 'controllers\.dsf'"):
+        base.with_overrides({"controllers.dfs.k": 0.0, "controllers.dsf.k": 1.0})

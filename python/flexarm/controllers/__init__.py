@@ -74,7 +74,9 @@ class Controller:
         effective values (e.g. the DFS delay in samples).
     validate : callable or None
         ``validate(scenario)`` raises ScenarioError for what its table cannot check alone
-        (e.g. a gain's length against the number of modes).
+        (e.g. a gain's length against the number of modes). It may read its own table and
+        the non-controller tables, not another controller's: a scenario made by
+        ``with_overrides`` runs it again only when one of those changed.
     """
 
     name: str
