@@ -17,6 +17,7 @@ from flexarm.config import load_scenario
 from flexarm.exceptions import ScenarioError
 from flexarm.study import load_study, run_study
 from flexarm.study.results import run_table, summarize
+from flexarm.study.runner import STATUS
 
 STUDY = """
 [simulation]
@@ -162,6 +163,50 @@ def test_each_run_equals_its_scenario_simulated_by_hand(study_file):
         w, u = full["outputs"][0, :, 2], full["control"][0]
         assert metrics["tip_peak"][i] == np.abs(w).max()
         assert metrics["torque_peak"][i] == np.abs(u).max()
+
+
+def test_runs_whose_draws_make_no_scenario_get_their_error_row(tmp_path):
+    # some draws give a bad controller value (k = 0) and some a bad model value (a negative
+    # damping ratio); seed 0 draws good values first, which load_study checks
+    path = tmp_path / "bad.toml"
+    path.write_text(
+        '[simulation]\nduration_s = 0.3\n[study]\ncontrollers = ["dfs", "pd"]\n'
+        "[uncertainty]\nsamples = 12\n[uncertainty.parameters]\n"
+        '"controllers.dfs.k" = { values = [55.0, 0.0] }\n'
+        '"model.damping.zeta1" = { values = [0.01, -0.5] }\n'
+    )
+    spec = load_study(path)
+    metrics = run_study(spec)
+    controller, values = spec.runs()
+    status = np.array(STATUS)[metrics["status"]]
+    nominal = load_scenario(overrides={"simulation.duration_s": 0.3})
+    kinds = set()
+    for i in range(spec.size):
+        k, zeta = values[i]
+        if zeta < 0:  # the plant's error first, for every controller of the draw
+            kinds.add("model")
+            expected = "damping.zeta1 must be a damping ratio in [0, 1), got -0.5"
+        elif k == 0:  # the controller's scenario is the base with the controllers.* values
+            kinds.add("controller")
+            expected = "controllers.dfs.k must be non-zero, got 0.0"
+        else:
+            assert metrics["error"][i] is None and status[i] == "ok"
+            law = (
+                _core.DelayedFeedbackController(55.0, 5)
+                if spec.controllers[controller[i]] == "dfs"
+                else _core.PdController(1.2, 0.8)
+            )
+            s = nominal.with_overrides({"model.damping.zeta1": 0.01})
+            full = _core.simulate_batch(
+                [(s.model, law, s.initial_state)],
+                duration_s=0.3,
+                divergence_factor=_core.DIVERGENCE_FACTOR,
+            )
+            assert metrics["tip_peak"][i] == np.abs(full["outputs"][0, :, 2]).max()
+            continue
+        assert status[i] == "invalid" and np.isnan(metrics["tip_peak"][i])
+        assert metrics["error"][i] == expected
+    assert kinds == {"model", "controller"}
 
 
 def test_summary_against_numpy_and_scipy(study_file):

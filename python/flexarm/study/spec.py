@@ -27,7 +27,7 @@ from __future__ import annotations
 import itertools
 import math
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -270,15 +270,19 @@ def _check_runs(base: Scenario, runs: int) -> None:
         )
 
 
-def typed_overrides(base: Scenario, values: Mapping[str, float]) -> dict[str, Any]:
-    """Dotted overrides with each value in its key's type: an integer key (noise.seed,
-    model.n_modes) gets the nearest integer."""
-    out: dict[str, Any] = {}
-    for key, value in values.items():
+def parameter_types(base: Scenario, keys: Sequence[str]) -> list[Callable[[float], Any]]:
+    """How each key's drawn value becomes its scenario value: ``round`` (the nearest integer)
+    for an integer key (noise.seed, model.n_modes), ``float`` for the others."""
+    out: list[Callable[[float], Any]] = []
+    for key in keys:
         node: Any = base.data
         for part in key.split("."):
             node = node.get(part) if isinstance(node, Mapping) else None
-        out[key] = (
-            round(value) if isinstance(node, int) and not isinstance(node, bool) else float(value)
-        )
+        out.append(round if isinstance(node, int) and not isinstance(node, bool) else float)
     return out
+
+
+def typed_overrides(base: Scenario, values: Mapping[str, float]) -> dict[str, Any]:
+    """Dotted overrides with each value in its key's type (:func:`parameter_types`)."""
+    types = parameter_types(base, list(values))
+    return {key: t(v) for (key, v), t in zip(values.items(), types, strict=True)}
