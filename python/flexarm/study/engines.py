@@ -8,6 +8,7 @@ depend on the thread or the process that computes them).
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Callable, Iterator
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from flexarm.exceptions import FlexarmError
-from flexarm.study.runner import Chunk, run_chunk
+from flexarm.study.runner import Chunk, prepare_chunk, run_chunk, simulate_chunk
 from flexarm.study.spec import StudySpec
 
 __all__ = ["CHUNK", "ENGINES", "chunks", "run_study"]
@@ -48,25 +49,20 @@ def _args(spec: StudySpec) -> tuple[Any, ...]:
 
 
 def _local(spec: StudySpec, progress: Progress, threads: int) -> list[dict[str, np.ndarray]]:
-    from flexarm.simulation import call_interruptibly
+    """The chunks in order, the Python build of each (:func:`prepare_chunk`) overlapping the
+    C++ batch of the one before, which runs in a worker thread without the GIL."""
+    from concurrent.futures import Future, ThreadPoolExecutor
 
     parts, done = [], 0
-    for chunk in chunks(spec, CHUNK):
-        parts.append(
-            call_interruptibly(
-                "study",
-                run_chunk,
-                spec.data,
-                spec.source,
-                spec.controllers,
-                spec.parameters,
-                chunk,
-                threads,
-                quiet=True,
-            )
-        )
-        done += len(chunk.run_id)
-        progress(done, spec.size)
+    running: Future[dict[str, np.ndarray]] | None = None
+    with ThreadPoolExecutor(1, thread_name_prefix="flexarm: study") as pool:
+        for chunk in itertools.chain(chunks(spec, CHUNK), [None]):
+            batch = prepare_chunk(*_args(spec), chunk) if chunk is not None else None
+            if running is not None:
+                parts.append(running.result())  # Ctrl-C interrupts this wait at once
+                done += len(parts[-1]["run_id"])
+                progress(done, spec.size)
+            running = pool.submit(simulate_chunk, batch, threads) if batch is not None else None
     return parts
 
 
