@@ -93,6 +93,29 @@ def test_sweep_records_points_that_cannot_run(tmp_path):
     assert len(bad) == 2 and all("whole number of samples" in r["error"] for r in bad)
 
 
+def test_sweep_points_with_bad_values_get_their_error(tmp_path):
+    # a bad controller value (k = 0) and a bad model value (a negative damping ratio) on the
+    # grid; the first point is good (load_sweep checks it)
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        SWEEP.replace("[20.0, 55.0]", "[55.0, 0.0]").replace(
+            '"controllers.dfs.tau_s" = { start = 0.002, stop = 0.005, num = 2 }',
+            '"model.damping.zeta1" = [0.01, -0.5]',
+        )
+    )
+    rows = run_sweep(load_sweep(path))
+    errors = {(r["controllers.dfs.k"], r["model.damping.zeta1"]): r["error"] for r in rows}
+    assert errors == {
+        (55.0, 0.01): None,
+        (55.0, -0.5): "damping.zeta1 must be a damping ratio in [0, 1), got -0.5",
+        (0.0, 0.01): "controllers.dfs.k must be non-zero, got 0.0",
+        (0.0, -0.5): "controllers.dfs.k must be non-zero, got 0.0",  # the grid's first key
+    }
+    good = next(r for r in rows if r["error"] is None)
+    s = load_scenario(overrides={"simulation.duration_s": 1.0, "model.damping.zeta1": 0.01})
+    assert good["control_max_abs"] == pytest.approx(np.abs(run(s, "dfs").control).max(), rel=1e-12)
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
