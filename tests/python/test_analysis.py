@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 import pytest
+import scipy.signal
 
-from flexarm.analysis import psd, psd_peaks, reduction_db, settling
+from flexarm.analysis import Spectrum, psd, psd_peaks, reduction_db, settling
+from flexarm.analysis.psd import psd_at
 from flexarm.exceptions import InvalidParameterError
 
 FS = 1000.0
@@ -30,6 +32,37 @@ def test_reduction_is_the_ratio_in_decibels():
     small = 0.1 * big  # power ratio 100 -> 20 dB
     r = reduction_db(psd(big, FS), psd(small, FS), np.array([20.0]))
     np.testing.assert_allclose(r, [20.0], atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("samples", "segment_s", "overlap"),
+    [(2001, 1.0, 0.5), (777, 0.1, 0.0), (1000, 0.301, 0.25), (64, 0.011, 0.9)],
+)
+def test_psd_in_a_few_bins_is_scipys_welch_there(samples, segment_s, overlap):
+    rng = np.random.default_rng(5)
+    t = np.arange(samples) / FS
+    x = 0.3 + np.sin(2 * math.pi * 13.3 * t) * rng.uniform(0.1, 2.0, (6, 1))
+    x += 1e-3 * rng.standard_normal(x.shape)
+    nperseg = min(samples, max(8, round(segment_s * FS)))
+    f, p = scipy.signal.welch(
+        x, FS, "hann", nperseg, min(nperseg - 1, round(overlap * nperseg)), detrend="constant"
+    )
+    wanted = np.array([0.0, 13.2, 37.0, 499.7, 500.0])  # DC, off-grid, Nyquist twice
+    bins = [int(np.argmin(np.abs(f - v))) for v in wanted]
+    some = psd_at(x, FS, wanted, segment_s, overlap)
+    np.testing.assert_array_equal(some.frequency, f[bins])
+    np.testing.assert_allclose(some.density, p[:, bins], rtol=1e-9, atol=1e-15 * p.max())
+    one = psd_at(x[2], FS, wanted, segment_s, overlap)
+    np.testing.assert_allclose(one.density, p[2, bins], rtol=1e-9, atol=1e-15 * p.max())
+
+
+def test_reduction_of_many_spectra_is_each_ratio_in_decibels():
+    f = np.arange(6.0)
+    open_loop = Spectrum(f, np.array([1.0, 2.0, 8.0, 1e-300, 1.0, 1.0]))
+    closed = np.array([[1.0, 1.0, 0.08, 1e-300, 1.0, 1.0], [1.0, 2.0, 8.0, 0.0, 1.0, 1.0]])
+    r = reduction_db(open_loop, Spectrum(f, closed), np.array([2.2, 3.0]))  # bins 2 and 3
+    tiny = np.finfo(float).tiny  # a closed-loop density of 0 counts as the smallest double
+    np.testing.assert_allclose(r, [[20.0, 0.0], [0.0, 10 * math.log10(1e-300 / tiny)]])
 
 
 def test_settling_time_of_an_exponential():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from flexarm.analysis.maneuver import ManeuverMetrics, maneuver_metrics
 from flexarm.analysis.metrics import SettlingResult, settling, trajectory_metrics
-from flexarm.analysis.psd import Spectrum, psd, psd_peaks, reduction_db
+from flexarm.analysis.psd import Spectrum, psd, psd_at, psd_peaks, reduction_db
 
 __all__ = [
     "ManeuverMetrics",
@@ -12,6 +12,7 @@ __all__ = [
     "Spectrum",
     "maneuver_metrics",
     "psd",
+    "psd_at",
     "psd_peaks",
     "reduction_db",
     "settling",

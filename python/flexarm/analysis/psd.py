@@ -9,7 +9,7 @@ from scipy import signal
 
 from flexarm.exceptions import InvalidParameterError
 
-__all__ = ["Spectrum", "psd", "psd_peaks", "reduction_db"]
+__all__ = ["Spectrum", "psd", "psd_at", "psd_peaks", "reduction_db"]
 
 
 @dataclass(frozen=True)
@@ -23,6 +23,29 @@ class Spectrum:
     def at(self, frequency_hz: float) -> float:
         """The density in the bin nearest to ``frequency_hz``."""
         return float(self.density[int(np.argmin(np.abs(self.frequency - frequency_hz)))])
+
+
+def _welch_segments(
+    x: np.ndarray, rate_hz: float, segment_s: float, overlap: float
+) -> tuple[np.ndarray, int, int]:
+    """``x`` checked, and Welch's segment length and overlap in samples."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim not in (1, 2) or x.shape[-1] < 8:
+        raise InvalidParameterError(
+            "x must be a signal of at least 8 samples (1-D, or 2-D with one signal per row), "
+            f"got shape {x.shape}"
+        )
+    if not np.all(np.isfinite(x)):
+        raise InvalidParameterError("x must be finite")
+    if not (np.isfinite(rate_hz) and rate_hz > 0):
+        raise InvalidParameterError(f"rate_hz must be finite and > 0, got {rate_hz}")
+    if not (np.isfinite(segment_s) and segment_s > 0):
+        raise InvalidParameterError(f"segment_s must be finite and > 0, got {segment_s}")
+    if not 0.0 <= overlap < 1.0:
+        raise InvalidParameterError(f"overlap must be in [0, 1), got {overlap}")
+    nperseg = min(x.shape[-1], max(8, round(segment_s * rate_hz)))
+    noverlap = min(nperseg - 1, round(overlap * nperseg))
+    return x, nperseg, noverlap
 
 
 def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 0.5) -> Spectrum:
@@ -42,22 +65,7 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
     overlap : float
         Overlap between segments, a fraction in [0, 1).
     """
-    x = np.asarray(x, dtype=float)
-    if x.ndim not in (1, 2) or x.shape[-1] < 8:
-        raise InvalidParameterError(
-            "x must be a signal of at least 8 samples (1-D, or 2-D with one signal per row), "
-            f"got shape {x.shape}"
-        )
-    if not np.all(np.isfinite(x)):
-        raise InvalidParameterError("x must be finite")
-    if not (np.isfinite(rate_hz) and rate_hz > 0):
-        raise InvalidParameterError(f"rate_hz must be finite and > 0, got {rate_hz}")
-    if not (np.isfinite(segment_s) and segment_s > 0):
-        raise InvalidParameterError(f"segment_s must be finite and > 0, got {segment_s}")
-    if not 0.0 <= overlap < 1.0:
-        raise InvalidParameterError(f"overlap must be in [0, 1), got {overlap}")
-    nperseg = min(x.shape[-1], max(8, round(segment_s * rate_hz)))
-    noverlap = min(nperseg - 1, round(overlap * nperseg))
+    x, nperseg, noverlap = _welch_segments(x, rate_hz, segment_s, overlap)
     f, p = signal.welch(
         x,
         fs=rate_hz,
@@ -69,6 +77,55 @@ def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 
         axis=-1,
     )
     return Spectrum(f, p)
+
+
+def psd_at(
+    x: np.ndarray,
+    rate_hz: float,
+    frequencies_hz: np.ndarray,
+    segment_s: float = 1.0,
+    overlap: float = 0.5,
+) -> Spectrum:
+    """:func:`psd` in only the bins nearest to ``frequencies_hz``: the same Welch estimate
+    (Hann segments, mean removed, one-sided density), by a DFT at those bins instead of an
+    FFT of every segment. For many signals and a few frequencies (a sweep's reductions at the
+    open-loop modes) it costs a fraction of :func:`psd`.
+
+    Parameters
+    ----------
+    x, rate_hz, segment_s, overlap
+        As for :func:`psd`.
+    frequencies_hz : ndarray (P,)
+        Hz; each is taken to the nearest bin of :func:`psd`'s frequencies.
+
+    Returns
+    -------
+    Spectrum
+        ``frequency`` (P,): the bins' frequencies, Hz; ``density`` (P,) or (B, P).
+    """
+    x, nperseg, noverlap = _welch_segments(x, rate_hz, segment_s, overlap)
+    grid = np.fft.rfftfreq(nperseg, 1.0 / rate_hz)
+    bins = _nearest(grid, np.asarray(frequencies_hz, dtype=float))
+    step = nperseg - noverlap
+    count = (x.shape[-1] - nperseg) // step + 1
+    segments = np.lib.stride_tricks.sliding_window_view(x, nperseg, axis=-1)[
+        ..., : (count - 1) * step + 1 : step, :
+    ]
+    window = signal.get_window("hann", nperseg)
+    n = np.arange(nperseg)
+    # window x e^(-2 pi i k n / nperseg) for each bin k, as cos and sin columns
+    phase = 2.0 * np.pi * np.outer(n, bins) / nperseg
+    kernel = np.hstack([window[:, None] * np.cos(phase), window[:, None] * np.sin(phase)])
+    spectra = (segments - segments.mean(axis=-1, keepdims=True)) @ kernel
+    power = spectra[..., : bins.size] ** 2 + spectra[..., bins.size :] ** 2
+    one_sided = np.where((bins == 0) | (2 * bins == nperseg), 1.0, 2.0)
+    density = power.mean(axis=-2) * one_sided / (rate_hz * np.sum(window**2))
+    return Spectrum(grid[bins], density)
+
+
+def _nearest(grid: np.ndarray, frequencies_hz: np.ndarray) -> np.ndarray:
+    """The index of the bin of ``grid`` nearest to each frequency (the first, on a tie)."""
+    return np.argmin(np.abs(grid[:, None] - frequencies_hz[None, :]), axis=0)
 
 
 def psd_peaks(
@@ -92,10 +149,9 @@ def psd_peaks(
 def reduction_db(
     open_loop: Spectrum, closed_loop: Spectrum, frequencies_hz: np.ndarray
 ) -> np.ndarray:
-    """Vibration reduction 10 log10(P_open(f) / P_closed(f)) at each frequency, dB."""
-    return np.array(
-        [
-            10.0 * np.log10(open_loop.at(f) / max(closed_loop.at(f), np.finfo(float).tiny))
-            for f in np.asarray(frequencies_hz, dtype=float)
-        ]
-    )
+    """Vibration reduction 10 log10(P_open(f) / P_closed(f)) at each frequency (the nearest
+    bin of each spectrum), dB: (P,), or (B, P) for a ``closed_loop`` of B spectra."""
+    f = np.asarray(frequencies_hz, dtype=float)
+    p_open = open_loop.density[_nearest(open_loop.frequency, f)]
+    p_closed = closed_loop.density[..., _nearest(closed_loop.frequency, f)]
+    return 10.0 * np.log10(p_open / np.maximum(p_closed, np.finfo(float).tiny))
