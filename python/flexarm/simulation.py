@@ -6,7 +6,8 @@ import math
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
@@ -25,6 +26,7 @@ __all__ = [
     "check_run_size",
     "make_controller",
     "options",
+    "pipelined",
     "run",
     "run_many",
 ]
@@ -48,6 +50,7 @@ class _Names(Mapping[str, Any]):
 
 
 T = TypeVar("T")
+P = TypeVar("P")
 
 #: A call still running after this long shows a progress line on stderr, s.
 PROGRESS_AFTER_S = 2.0
@@ -96,6 +99,34 @@ def call_interruptibly(
     if "error" in outcome:
         raise outcome["error"]
     return outcome["value"]  # type: ignore[no-any-return]
+
+
+def pipelined(
+    label: str,
+    prepare: Callable[[Any], P],
+    simulate: Callable[[P], T],
+    work: Iterable[Any],
+) -> Iterator[tuple[P, T]]:
+    """``(prepare(w), simulate(prepare(w)))`` for each ``w`` of ``work``, in order, with the
+    Python and the C++ work overlapped: ``simulate`` (a C++ batch that releases the GIL)
+    runs in a worker thread while this thread prepares the next ``w`` and the caller uses
+    the result yielded before. At most two prepared inputs and two results exist at once.
+    Ctrl-C interrupts the wait for a result at once; the batch then running is finished
+    before the exception leaves (a batch is a fraction of a second).
+    """
+    with ThreadPoolExecutor(1, thread_name_prefix=f"flexarm: {label}") as pool:
+        running: tuple[P, Future[T]] | None = None
+        for w in work:
+            prepared = prepare(w)
+            if running is None:
+                running = (prepared, pool.submit(simulate, prepared))
+                continue
+            previous, future = running
+            result = future.result()
+            running = (prepared, pool.submit(simulate, prepared))
+            yield previous, result
+        if running is not None:
+            yield running[0], running[1].result()
 
 
 def check_run_size(scenario: Scenario, runs: int = 1) -> None:

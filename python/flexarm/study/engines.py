@@ -8,10 +8,10 @@ depend on the thread or the process that computes them).
 
 from __future__ import annotations
 
-import itertools
 import math
 import os
 from collections.abc import Callable, Iterator
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -50,19 +50,19 @@ def _args(spec: StudySpec) -> tuple[Any, ...]:
 
 def _local(spec: StudySpec, progress: Progress, threads: int) -> list[dict[str, np.ndarray]]:
     """The chunks in order, the Python build of each (:func:`prepare_chunk`) overlapping the
-    C++ batch of the one before, which runs in a worker thread without the GIL."""
-    from concurrent.futures import Future, ThreadPoolExecutor
+    C++ batch of the one before."""
+    from flexarm.simulation import pipelined
 
     parts, done = [], 0
-    running: Future[dict[str, np.ndarray]] | None = None
-    with ThreadPoolExecutor(1, thread_name_prefix="flexarm: study") as pool:
-        for chunk in itertools.chain(chunks(spec, CHUNK), [None]):
-            batch = prepare_chunk(*_args(spec), chunk) if chunk is not None else None
-            if running is not None:
-                parts.append(running.result())  # Ctrl-C interrupts this wait at once
-                done += len(parts[-1]["run_id"])
-                progress(done, spec.size)
-            running = pool.submit(simulate_chunk, batch, threads) if batch is not None else None
+    for _, part in pipelined(
+        "study",
+        partial(prepare_chunk, *_args(spec)),
+        partial(simulate_chunk, threads=threads),
+        chunks(spec, CHUNK),
+    ):
+        parts.append(part)
+        done += len(part["run_id"])
+        progress(done, spec.size)
     return parts
 
 
