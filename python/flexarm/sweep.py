@@ -25,11 +25,11 @@ import numpy as np
 
 from flexarm import _core, controllers
 from flexarm.analysis.metrics import settling_batch
-from flexarm.analysis.psd import Spectrum, psd, psd_peaks, reduction_db
+from flexarm.analysis.psd import Spectrum, psd, psd_at, psd_peaks, reduction_db
 from flexarm.config import Scenario, read_toml, scenario_from_mapping, short_repr
 from flexarm.exceptions import FlexarmError, ScenarioError
 from flexarm.schema import check_choice, check_number
-from flexarm.simulation import call_interruptibly, make_controller, options
+from flexarm.simulation import make_controller, options, pipelined
 
 __all__ = ["SweepSpec", "load_sweep", "run_sweep"]
 
@@ -163,17 +163,128 @@ def _check_size(base: Scenario, grid: Mapping[str, list[float]]) -> None:
 def _chunk_size(spec: SweepSpec) -> int:
     """Points per C++ batch: CHUNK, or fewer so that the batch's trajectories (counted as the
     C++ check counts them, with the states of the largest model in the grid) fit the memory
-    limit."""
+    limit, two at once."""
     n_modes = max([spec.base.n_modes, *map(int, spec.grid.get("model.n_modes", []))])
     samples = spec.base.duration_s * spec.base.rate_hz + 1
     per_point = _LIMITS.trajectory_bytes(samples, 2 * (n_modes + 1))
-    # each point may bring its open-loop reference run into the same batch
-    return max(1, min(CHUNK, int(_LIMITS.MAX_TRAJECTORY_BYTES // (2 * per_point))))
+    # each point may bring its open-loop reference run into the same batch, and two batches
+    # are held at once (run_sweep overlaps one's metrics with the next one's simulation)
+    return max(1, min(CHUNK, int(_LIMITS.MAX_TRAJECTORY_BYTES // (4 * per_point))))
 
 
-def _open_loop_key(scenario: Scenario) -> str:
-    """Points with the same key share one open-loop reference run."""
-    return repr([scenario.data["beam"], scenario.data["model"], scenario.data["initial_state"]])
+#: The tables an open-loop reference run reads (its model and x0; no signals).
+_OPEN_LOOP_TABLES = ("beam", "model", "initial_state")
+
+
+def _open_loop_key(point: Mapping[str, float]) -> tuple[float, ...]:
+    """Points with the same key share one open-loop reference run: the point's values of
+    the grid keys in _OPEN_LOOP_TABLES (the rest of those tables is the base's)."""
+    return tuple(v for k, v in point.items() if k.split(".")[0] in _OPEN_LOOP_TABLES)
+
+
+@dataclass(frozen=True)
+class _Batch:
+    """A chunk of points built for the C++ batch: their rows, the items of those that have a
+    scenario (``index``: each point's item, None for one that has none) and the open-loop
+    reference runs it adds (key -> item)."""
+
+    points: list[dict[str, float]]
+    rows: list[dict[str, Any]]
+    items: list[tuple[Any, ...]]
+    index: list[int | None]
+    references: dict[tuple[float, ...], int]
+
+
+def _build(spec: SweepSpec, points: list[dict[str, float]], requested: set[Any]) -> _Batch:
+    """The points' scenarios and batch items (Python), and an open-loop reference run for
+    each key not ``requested`` by an earlier chunk (added to it)."""
+    items: list[tuple[Any, ...]] = []
+    index: list[int | None] = []
+    rows = []
+    for point in points:
+        row: dict[str, Any] = dict(point)
+        row["error"] = None
+        try:
+            scenario = spec.base.with_overrides(point)
+            signals = scenario.signals  # a point's reference, noise, ... (empty by default)
+            items.append(
+                (
+                    scenario.plant,
+                    make_controller(scenario, spec.controller),
+                    scenario.initial_state,
+                )
+                + ((signals,) if signals else ())
+            )
+            index.append(len(items) - 1)
+        except (FlexarmError, ValueError) as err:
+            row["error"] = str(err)
+            index.append(None)
+        rows.append(row)
+    references: dict[tuple[float, ...], int] = {}
+    for point, i in zip(points, index, strict=True):
+        key = _open_loop_key(point)
+        if i is not None and key not in requested:
+            model, _, x0 = items[i][:3]
+            items.append((model, _core.OpenLoop(), x0))
+            references[key] = len(items) - 1
+            requested.add(key)
+    return _Batch(points, rows, items, index, references)
+
+
+def _finish(
+    spec: SweepSpec,
+    batch: _Batch,
+    result: dict[str, Any],
+    open_loop: dict[tuple[float, ...], tuple[Spectrum, np.ndarray]],
+) -> list[dict[str, Any]]:
+    """The chunk's rows with the metrics of its simulated batch (``open_loop``: the spectrum
+    and peaks of each reference so far; this chunk's are added)."""
+    analysis = spec.base.tables.analysis
+    rate, segment, overlap = spec.base.rate_hz, analysis.psd_segment_s, analysis.psd_overlap
+    t, control, errors = result["time"], result["control"], result["errors"]
+    # each signal as its own (B, S) array: the passes below read a quarter of the memory
+    outputs = result["outputs"]
+    theta, tip = np.ascontiguousarray(outputs[:, :, 0]), np.ascontiguousarray(outputs[:, :, 2])
+    for key, i in batch.references.items():
+        # the whole spectrum, for its peaks (a failed run's NaN rows: zeros, no peaks)
+        ref = psd(np.nan_to_num(tip[i]), rate, segment, overlap)
+        n_modes = len(batch.items[i][2]) // 2 - 1
+        open_loop[key] = (ref, psd_peaks(ref, max_peaks=n_modes))
+    band, window = analysis.settling_band, analysis.steady_window
+    theta_ts, theta_ss, _ = settling_batch(t, theta, band, window)
+    tip_ts, _, _ = settling_batch(t, tip, band, window)
+    tip_peak = np.abs(tip).max(axis=1)
+    u_max, u_rms = np.abs(control).max(axis=1), np.sqrt(np.mean(control**2, axis=1))
+    # each point's reductions at its reference's peaks: its PSD in those bins only
+    ran: dict[tuple[float, ...], list[int]] = {}
+    for point, row, i in zip(batch.points, batch.rows, batch.index, strict=True):
+        if i is not None and errors[i] is not None:
+            row["error"] = errors[i]
+        if row["error"] is None and i is not None:
+            ran.setdefault(_open_loop_key(point), []).append(i)
+    reductions: dict[int, np.ndarray] = {}
+    finite = np.isfinite(tip).all(axis=1)  # as every run that completed is
+    for key, ran_items in ran.items():
+        ref, peaks = open_loop[key]
+        rows_ok = [i for i in ran_items if finite[i]]
+        closed = psd_at(tip[rows_ok], rate, peaks, segment, overlap)
+        reductions.update(zip(rows_ok, reduction_db(ref, closed, peaks), strict=True))
+    for row, i in zip(batch.rows, batch.index, strict=True):
+        if row["error"] is not None or i is None:
+            continue
+        row.update(
+            {
+                "hub_angle_settling_time_s": _nan_to_none(theta_ts[i]),
+                "hub_angle_steady_state": float(theta_ss[i]),
+                "tip_deflection_settling_time_s": _nan_to_none(tip_ts[i]),
+                "tip_deflection_peak_abs": float(tip_peak[i]),
+                "control_max_abs": float(u_max[i]),
+                "control_rms": float(u_rms[i]),
+            }
+        )
+        for m, r in enumerate(reductions.get(i, ()), start=1):
+            row[f"reduction_db_mode{m}"] = float(r)
+    return batch.rows
 
 
 def run_sweep(
@@ -183,94 +294,24 @@ def run_sweep(
 ) -> list[dict[str, Any]]:
     """Simulate every grid point; one row (dict) per point with its parameters, the metrics
     of METRIC_COLUMNS, reduction_db_mode<i> at the open-loop modal peaks and ``error`` (None,
-    or why the point could not be run)."""
-    analysis = spec.base.tables.analysis
-    rows: list[dict[str, Any]] = []
+    or why the point could not be run).
+
+    The points go in chunks, one C++ batch each; the Python work of building the next chunk
+    and of the metrics of the one before overlaps the batch (:func:`pipelined`)."""
     points = spec.points()
     chunk_size = _chunk_size(spec)
-    done = 0
-    open_loop: dict[str, tuple[Spectrum, np.ndarray]] = {}
-    while True:
-        chunk = list(itertools.islice(points, chunk_size))
-        if not chunk:
-            break
-        items: list[tuple[Any, ...]] = []
-        index: list[int | None] = []
-        refs: list[str | None] = []  # each point's open-loop reference
-        chunk_rows = []
-        for point in chunk:
-            row: dict[str, Any] = dict(point)
-            row["error"] = None
-            try:
-                scenario = spec.base.with_overrides(point)
-                signals = scenario.signals  # a point's reference, noise, ... (empty by default)
-                items.append(
-                    (
-                        scenario.plant,
-                        make_controller(scenario, spec.controller),
-                        scenario.initial_state,
-                    )
-                    + ((signals,) if signals else ())
-                )
-                index.append(len(items) - 1)
-                refs.append(_open_loop_key(scenario))
-            except (FlexarmError, ValueError) as err:
-                row["error"] = str(err)
-                index.append(None)
-                refs.append(None)
-            chunk_rows.append(row)
-        # open-loop references, one per distinct model and initial state
-        pending: dict[str, int] = {}
-        for i, key in zip(index, refs, strict=True):
-            if key is not None and key not in open_loop and key not in pending:
-                model, _, x0 = items[i][:3]  # type: ignore[index]
-                items.append((model, _core.OpenLoop(), x0))
-                pending[key] = len(items) - 1
-        result = call_interruptibly(
-            "sweep", _core.simulate_batch, items, quiet=True, **options(spec.base), threads=threads
-        )
-        t, outputs, control, errors = (
-            result["time"],
-            result["outputs"],
-            result["control"],
-            result["errors"],
-        )
-        # failed rows are NaN; give Welch zeros there (their metrics are not written)
-        spectra = psd(
-            np.nan_to_num(outputs[:, :, 2]),
-            spec.base.rate_hz,
-            analysis.psd_segment_s,
-            analysis.psd_overlap,
-        )
-        freq, density = spectra.frequency, spectra.density
-        for key, i in pending.items():
-            ref = Spectrum(freq, density[i])
-            n_modes = len(items[i][2]) // 2 - 1
-            open_loop[key] = (ref, psd_peaks(ref, max_peaks=n_modes))
-        band, window = analysis.settling_band, analysis.steady_window
-        theta_ts, theta_ss, _ = settling_batch(t, outputs[:, :, 0], band, window)
-        tip_ts, _, _ = settling_batch(t, outputs[:, :, 2], band, window)
-        for row, i, key in zip(chunk_rows, index, refs, strict=True):
-            if i is not None and errors[i] is not None:
-                row["error"] = errors[i]
-            if row["error"] is None and i is not None and key is not None:
-                row.update(
-                    {
-                        "hub_angle_settling_time_s": _nan_to_none(theta_ts[i]),
-                        "hub_angle_steady_state": float(theta_ss[i]),
-                        "tip_deflection_settling_time_s": _nan_to_none(tip_ts[i]),
-                        "tip_deflection_peak_abs": float(np.max(np.abs(outputs[i, :, 2]))),
-                        "control_max_abs": float(np.max(np.abs(control[i]))),
-                        "control_rms": float(np.sqrt(np.mean(control[i] ** 2))),
-                    }
-                )
-                ref, peaks = open_loop[key]
-                reductions = reduction_db(ref, Spectrum(freq, density[i]), peaks)
-                for m, r in enumerate(reductions, start=1):
-                    row[f"reduction_db_mode{m}"] = float(r)
-        rows.extend(chunk_rows)
-        done += len(chunk)
-        progress(done, spec.size)
+    chunks = iter(lambda: list(itertools.islice(points, chunk_size)), [])
+    requested: set[tuple[float, ...]] = set()
+    open_loop: dict[tuple[float, ...], tuple[Spectrum, np.ndarray]] = {}
+    rows: list[dict[str, Any]] = []
+    for batch, result in pipelined(
+        "sweep",
+        lambda chunk: _build(spec, chunk, requested),
+        lambda batch: _core.simulate_batch(batch.items, **options(spec.base), threads=threads),
+        chunks,
+    ):
+        rows.extend(_finish(spec, batch, result, open_loop))
+        progress(len(rows), spec.size)
     return rows
 
 
