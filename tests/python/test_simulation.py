@@ -9,7 +9,7 @@ from scipy import linalg
 import flexarm
 from flexarm.config import load_scenario
 from flexarm.controllers import lqr_paper
-from flexarm.simulation import run, run_many
+from flexarm.simulation import pipelined, run, run_many
 
 
 def rk4_maps(A, B, h):
@@ -130,3 +130,18 @@ def test_a_loop_known_to_be_unstable_is_refused_before_it_runs():
     assert printed == pytest.approx(radius, rel=1e-5)
     # at the paper's 1 kHz the same law is stable and runs
     assert np.isfinite(run(load_scenario(), "pd").states).all()
+
+
+@pytest.mark.parametrize("count", [0, 1, 4])
+def test_pipelined_yields_each_input_prepared_and_simulated_in_order(count):
+    import threading
+
+    seen = []
+
+    def simulate(p):
+        seen.append(threading.current_thread() is threading.main_thread())
+        return p * 10
+
+    out = list(pipelined("test", lambda w: w + 0.5, simulate, iter(range(count))))
+    assert out == [(w + 0.5, (w + 0.5) * 10) for w in range(count)]
+    assert seen == [False] * count  # in the worker thread, beside the main one
