@@ -4,12 +4,15 @@ residual of flexarm.analysis.metrics), in the same process; then whole studies w
 engine and with a 2-worker Dask LocalCluster.
 
 The batch is the paper's DFS scenario at 10,000 gains (k in [10, 90], tau = 5 ms), 2 s at
-1 kHz. Run: python bench/bench_study.py [--runs N] [--study-runs N]
+1 kHz; the study draws k uniformly in [10, 90], a million runs by default (issue 17's aims:
+under 60 s with the local engine, within 1.5x of that on a 2-worker LocalCluster). Progress
+goes to stderr. Run: python bench/bench_study.py [--runs N] [--study-runs N]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -56,7 +59,7 @@ def python_metrics(items, start, a):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=10_000)
-    parser.add_argument("--study-runs", type=int, default=20_000)
+    parser.add_argument("--study-runs", type=int, default=1_000_000)
     args = parser.parse_args()
     s = load_scenario()
     a = s.tables.analysis
@@ -94,16 +97,28 @@ def main() -> None:
 
     from flexarm.study import load_study, run_study
 
+    def progress(label: str):
+        def show(done: int, total: int) -> None:
+            sys.stderr.write(f"\r  {label}: {done:,} of {total:,} runs")
+            if done == total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+        return show
+
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "study.toml"
         path.write_text(STUDY.format(samples=args.study_runs))
         spec = load_study(path)
         t0 = time.perf_counter()
-        run_study(spec, "local")
+        run_study(spec, "local", progress=progress("local"))
         t_local = time.perf_counter() - t0
-        print(f"study of {spec.size} DFS runs (k drawn uniformly), scenario built per run:")
+        print(f"study of {spec.size:,} DFS runs (k drawn uniformly), scenario built per run:")
         rate = spec.size / t_local
-        print(f"  local engine:                       {t_local:6.2f} s ({rate:,.0f} runs/s)")
+        print(
+            f"  local engine:                       {t_local:6.2f} s ({rate:,.0f} runs/s, "
+            f"{t_local / spec.size * 1e6:.1f} us a run; aim for 1,000,000: < 60 s)"
+        )
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError:
@@ -113,10 +128,13 @@ def main() -> None:
             with Client(cluster) as client:
                 client.run(lambda: __import__("flexarm.study"))  # workers warm, as in a long study
                 t0 = time.perf_counter()
-                run_study(spec, "dask", scheduler=cluster.scheduler_address)
+                run_study(
+                    spec, "dask", scheduler=cluster.scheduler_address, progress=progress("dask")
+                )
                 t_dask = time.perf_counter() - t0
         print(
-            f"  dask engine, 2-worker LocalCluster: {t_dask:6.2f} s ({t_dask / t_local:.2f}x local)"
+            f"  dask engine, 2-worker LocalCluster: {t_dask:6.2f} s ({t_dask / t_local:.2f}x local;"
+            " aim: <= 1.5x)"
         )
 
 
