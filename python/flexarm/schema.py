@@ -113,30 +113,40 @@ def check_number(
     error (InvalidParameterError by default)
         "KEY must be ALLOWED, got VALUE": not a number, not finite, out of [lo, hi], zero.
     """
-    limits = _limits(integer, lo, hi, lo_open, hi_open, nonzero)
+    limits = (integer, lo, hi, lo_open, hi_open, nonzero)  # in words only for a message
     if integer:
-        allowed = "an integer" + (f" {limits}" if limits else "")
         if isinstance(value, bool) or not hasattr(value, "__index__"):
-            raise error(f"{key} must be {allowed}, got {short_repr(value)}")
+            raise error(f"{key} must be {_must_be('an integer', *limits)}, got {short_repr(value)}")
         value = int(value)  # also numpy integers
     else:
-        allowed = "finite" + (f" and {limits}" if limits else "")
-        number = "a finite number" + (f" {limits}" if limits else "")
+        number = "a finite number"
         if isinstance(value, (bool, str, bytes)) or value is None:
-            raise error(f"{key} must be {number}, got {short_repr(value)}")
+            raise error(f"{key} must be {_must_be(number, *limits)}, got {short_repr(value)}")
         try:
             value = float(value)  # also numpy scalars and 0-d arrays
         except (TypeError, ValueError):
-            raise error(f"{key} must be {number}, got {short_repr(value)}") from None
+            raise error(
+                f"{key} must be {_must_be(number, *limits)}, got {short_repr(value)}"
+            ) from None
         if not math.isfinite(value):
-            raise error(f"{key} must be {allowed}, got {value}")
+            raise error(f"{key} must be {_must_be('finite', *limits)}, got {value}")
     too_low = lo is not None and (value <= lo if lo_open else value < lo)
     too_high = hi is not None and (value >= hi if hi_open else value > hi)
     if too_low or too_high:
-        raise error(f"{key} must be {allowed}, got {value}")
+        kind = "an integer" if integer else "finite"
+        raise error(f"{key} must be {_must_be(kind, *limits)}, got {value}")
     if nonzero and value == 0:
         raise error(f"{key} must be non-zero, got {value}")
     return value
+
+
+def _must_be(kind: str, integer: bool, *limits: Any) -> str:
+    """What check_number allows, in words: 'an integer in [1, 50]', 'finite and > 0', 'a
+    finite number > 0'. Formatted only for a message: sweeps check thousands of good values."""
+    words = _limits(integer, *limits)
+    if not words:
+        return kind
+    return f"{kind} and {words}" if kind == "finite" else f"{kind} {words}"
 
 
 def check_choice(
