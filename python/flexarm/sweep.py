@@ -245,10 +245,10 @@ def _finish(
     # each signal as its own (B, S) array: the passes below read a quarter of the memory
     outputs = result["outputs"]
     theta, tip = np.ascontiguousarray(outputs[:, :, 0]), np.ascontiguousarray(outputs[:, :, 2])
-    for key, i in batch.references.items():
+    for key, reference in batch.references.items():
         # the whole spectrum, for its peaks (a failed run's NaN rows: zeros, no peaks)
-        ref = psd(np.nan_to_num(tip[i]), rate, segment, overlap)
-        n_modes = len(batch.items[i][2]) // 2 - 1
+        ref = psd(np.nan_to_num(tip[reference]), rate, segment, overlap)
+        n_modes = len(batch.items[reference][2]) // 2 - 1
         open_loop[key] = (ref, psd_peaks(ref, max_peaks=n_modes))
     band, window = analysis.settling_band, analysis.steady_window
     theta_ts, theta_ss, _ = settling_batch(t, theta, band, window)

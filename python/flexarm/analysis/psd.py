@@ -125,7 +125,7 @@ def psd_at(
 
 def _nearest(grid: np.ndarray, frequencies_hz: np.ndarray) -> np.ndarray:
     """The index of the bin of ``grid`` nearest to each frequency (the first, on a tie)."""
-    return np.argmin(np.abs(grid[:, None] - frequencies_hz[None, :]), axis=0)
+    return np.asarray(np.argmin(np.abs(grid[:, None] - frequencies_hz[None, :]), axis=0))
 
 
 def psd_peaks(
@@ -154,4 +154,4 @@ def reduction_db(
     f = np.asarray(frequencies_hz, dtype=float)
     p_open = open_loop.density[_nearest(open_loop.frequency, f)]
     p_closed = closed_loop.density[..., _nearest(closed_loop.frequency, f)]
-    return 10.0 * np.log10(p_open / np.maximum(p_closed, np.finfo(float).tiny))
+    return np.asarray(10.0 * np.log10(p_open / np.maximum(p_closed, np.finfo(float).tiny)))
