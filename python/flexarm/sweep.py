@@ -29,7 +29,7 @@ from flexarm.analysis.psd import Spectrum, psd, psd_at, psd_peaks, reduction_db
 from flexarm.config import Scenario, read_toml, scenario_from_mapping, short_repr
 from flexarm.exceptions import FlexarmError, ScenarioError
 from flexarm.schema import check_choice, check_number
-from flexarm.simulation import make_controller, options, pipelined
+from flexarm.simulation import call_interruptibly, make_controller, options
 
 __all__ = ["SweepSpec", "load_sweep", "run_sweep"]
 
@@ -163,13 +163,12 @@ def _check_size(base: Scenario, grid: Mapping[str, list[float]]) -> None:
 def _chunk_size(spec: SweepSpec) -> int:
     """Points per C++ batch: CHUNK, or fewer so that the batch's trajectories (counted as the
     C++ check counts them, with the states of the largest model in the grid) fit the memory
-    limit, two at once."""
+    limit."""
     n_modes = max([spec.base.n_modes, *map(int, spec.grid.get("model.n_modes", []))])
     samples = spec.base.duration_s * spec.base.rate_hz + 1
     per_point = _LIMITS.trajectory_bytes(samples, 2 * (n_modes + 1))
-    # each point may bring its open-loop reference run into the same batch, and two batches
-    # are held at once (run_sweep overlaps one's metrics with the next one's simulation)
-    return max(1, min(CHUNK, int(_LIMITS.MAX_TRAJECTORY_BYTES // (4 * per_point))))
+    # each point may bring its open-loop reference run into the same batch
+    return max(1, min(CHUNK, int(_LIMITS.MAX_TRAJECTORY_BYTES // (2 * per_point))))
 
 
 #: The tables an open-loop reference run reads (its model and x0; no signals).
@@ -296,20 +295,24 @@ def run_sweep(
     of METRIC_COLUMNS, reduction_db_mode<i> at the open-loop modal peaks and ``error`` (None,
     or why the point could not be run).
 
-    The points go in chunks, one C++ batch each; the Python work of building the next chunk
-    and of the metrics of the one before overlaps the batch (:func:`pipelined`)."""
+    The points go in chunks, one C++ batch each. (Overlapping a chunk's metrics with the
+    next one's batch, as the study's local engine does, gained next to nothing on 2 cores,
+    both streaming the trajectories through memory, and would double the memory held.)"""
     points = spec.points()
     chunk_size = _chunk_size(spec)
-    chunks = iter(lambda: list(itertools.islice(points, chunk_size)), [])
     requested: set[tuple[float, ...]] = set()
     open_loop: dict[tuple[float, ...], tuple[Spectrum, np.ndarray]] = {}
     rows: list[dict[str, Any]] = []
-    for batch, result in pipelined(
-        "sweep",
-        lambda chunk: _build(spec, chunk, requested),
-        lambda batch: _core.simulate_batch(batch.items, **options(spec.base), threads=threads),
-        chunks,
-    ):
+    while chunk := list(itertools.islice(points, chunk_size)):
+        batch = _build(spec, chunk, requested)
+        result = call_interruptibly(
+            "sweep",
+            _core.simulate_batch,
+            batch.items,
+            quiet=True,
+            **options(spec.base),
+            threads=threads,
+        )
         rows.extend(_finish(spec, batch, result, open_loop))
         progress(len(rows), spec.size)
     return rows
