@@ -264,6 +264,8 @@ def read_tables(data: Mapping[str, Any]) -> ScenarioTables:
 
 def _as_data(value: Any) -> Any:
     """A table as TOML-like data (tuples as lists)."""
+    if isinstance(value, (int, float, str)):  # most of a table: the cheapest test first
+        return value
     if dataclasses.is_dataclass(value):
         return {f.name: _as_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, Mapping):
