@@ -17,6 +17,7 @@
 
 #include "flexarm/flexarm.hpp"
 #include "flexarm/sim/batch.hpp"
+#include "flexarm/sim/batch_metrics.hpp"
 
 namespace {
 
@@ -114,7 +115,9 @@ std::vector<flexarm::BatchItem> dfs_items(const flexarm::AmmModel& model, int co
 // Batches of the paper's scenario: 10,000 runs into one set of buffers (the trajectories, 80
 // kB a run, go to main memory: written once here beforehand, as numpy's allocation is not
 // counted), the same 10,000 as 100 calls of 100 runs into buffers that stay in cache (the
-// simulation alone), and a million runs as 100 calls of 10,000 into reused buffers.
+// simulation alone), the same 10,000 with their metrics computed in the batch (each worker's
+// trajectories in an 8-run scratch; what a study runs), and a million runs as 100 calls of
+// 10,000 into reused buffers.
 void batches() {
   const flexarm::AmmModel model(flexarm::BeamParameters{}, flexarm::AmmOptions{2});
   const flexarm::SimulationOptions options{1000.0, 2.0, 1};
@@ -122,6 +125,8 @@ void batches() {
   const auto small = dfs_items(model, 100);
   std::vector<double> outputs(big.size() * 2001 * 4, 0.0), control(big.size() * 2001, 0.0);
   const flexarm::BatchOutputs out{outputs.data(), control.data()};
+  const Eigen::VectorXd from = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(big.size()));
+  std::vector<flexarm::BatchStatus> statuses;
   std::printf("\nbatches of the paper's DFS scenario (2 s at 1 kHz, k from 1 to 100 N m/rad):\n");
   std::printf("%-58s %8s %12s %12s\n", "what", "threads", "time (ms)", "us per run");
   for (int threads : {1, 2}) {
@@ -137,6 +142,11 @@ void batches() {
     std::printf("%-58s %8d %12.1f %12.2f\n",
                 "10,000 runs, 100 calls of 100 (trajectories in cache)", threads, c * 1e3,
                 c / 1e4 * 1e6);
+    const double mt = median_seconds(
+        [&] { flexarm::simulate_batch_metrics(big, from, options, {}, statuses, threads); }, 5);
+    std::printf("%-58s %8d %12.1f %12.2f\n",
+                "10,000 runs, metrics in the batch (simulate_batch_metrics)", threads, mt * 1e3,
+                mt / 1e4 * 1e6);
   }
   const auto start = Clock::now();
   for (int r = 0; r < 100; ++r) flexarm::simulate_batch(big, options, out, 2);

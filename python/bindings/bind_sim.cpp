@@ -374,10 +374,8 @@ dict
                                                              : py::object(py::str("other")));
           valid_list.append(s.valid_samples);
         }
-        Eigen::VectorXd time(samples);
-        for (py::ssize_t k = 0; k < samples; ++k) time(k) = static_cast<double>(k) / rate_hz;
         py::dict result;
-        result["time"] = std::move(time);
+        result["time"] = Eigen::VectorXd(sample_times(rate_hz, samples));
         result["outputs"] = outputs;
         result["control"] = control;
         if (states) result["states"] = state_array;

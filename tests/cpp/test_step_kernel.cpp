@@ -1,8 +1,10 @@
-// The fast path's AVX2 kernel (cpp/src/sim/step_kernel.hpp) against Eigen's fixed-size
-// products, bit for bit, and simulate() with and without it; the fast path against the full
-// path; the memo of the step map.
+// The fast path's step (cpp/src/sim/step_kernel.hpp), portable and AVX2, against its
+// arithmetic written out plainly here, bit for bit, and simulate() with and without the
+// AVX2 kernel; the fast path against the full path; the memo of the step map.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <string>
@@ -22,9 +24,8 @@ bool same_bits(const double* a, const double* b, Eigen::Index n) {
   return std::memcmp(a, b, sizeof(double) * static_cast<std::size_t>(n)) == 0;
 }
 
-#if FLEXARM_HAS_AVX2_KERNEL
-// Entries of both signs, some exact zeros (the sign of a zero sum is where Eigen's GEMV
-// kernel and its coefficient-based product differ).
+// Entries of both signs, some exact zeros (the sign of a zero sum must come out as the
+// written-out arithmetic gives it).
 double draw(std::mt19937_64& rng) {
   const auto r = rng();
   if (r % 5 == 0) return (r & 8) ? 0.0 : -0.0;
@@ -32,65 +33,91 @@ double draw(std::mt19937_64& rng) {
          static_cast<double>(std::int64_t{1} << 52);
 }
 
+// Entry i of sum_j M(i, j) v(j) over the columns lo..hi-1 (M column-major with `rows` rows),
+// summed pairwise with the first half taking the odd column, as the fast path's arithmetic
+// is defined (step_kernel.hpp).
+double pairwise(const double* M, int rows, int i, const double* v, int lo, int hi) {
+  if (hi - lo == 1) return M[lo * rows + i] * v[lo];
+  const int mid = lo + (hi - lo + 1) / 2;
+  return pairwise(M, rows, i, v, lo, mid) + pairwise(M, rows, i, v, mid, hi);
+}
+
+// A kernel's step from v and its stores, as the vector v+ (N + 2 entries) and the bound
+// checks on it.
+template <class Kernel, int N>
+void expect_kernel_step(const Kernel& kernel, const double* v, double u, const double* expected,
+                        const std::string& what) {
+  auto state = Kernel::load(v);
+  kernel.advance(state, u);
+  double got[N + 2], y[4] = {};
+  Kernel::store_state(state, got);
+  Kernel::store_carried(state, y);
+  got[N] = y[2];
+  got[N + 1] = y[3];
+  EXPECT_TRUE(same_bits(got, expected, N + 2)) << what;
+  double x_max = 0.0;
+  for (int i = 0; i < N; ++i) x_max = std::max(x_max, std::abs(expected[i]));
+  for (double bound : {0.5, 1.0, 2.0}) {
+    EXPECT_EQ(Kernel::within(state, bound), x_max <= bound) << what;  // the states only
+  }
+}
+
 template <int N>
-void expect_kernel_is_eigen(std::mt19937_64& rng) {
-  using Matrix = Eigen::Matrix<double, N, N>;
-  using Vector = Eigen::Matrix<double, N, 1>;
+void expect_step_is_written_out(std::mt19937_64& rng) {
+  constexpr int R = N + 2;
   for (int trial = 0; trial < 50; ++trial) {
-    Matrix P;
-    Vector G, x;
+    Eigen::Matrix<double, N, N> P;
+    Eigen::Matrix<double, N, 1> G;
     Eigen::Matrix<double, 4, N> C;
+    double v[R];
     for (int i = 0; i < P.size(); ++i) P.data()[i] = draw(rng);
-    for (int i = 0; i < N; ++i) G(i) = draw(rng), x(i) = draw(rng);
+    for (int i = 0; i < N; ++i) G(i) = draw(rng);
     for (int i = 0; i < C.size(); ++i) C.data()[i] = draw(rng);
-    if (trial < 2) {  // every product a signed zero; with trial 1, -0 everywhere
-      x.setZero();
-      if (trial == 1) P = -P.cwiseAbs(), G = -G.cwiseAbs();
+    for (double& e : v) e = draw(rng);
+    v[N] = v[N + 1] = 1e300;  // carried outputs: never read by the step or the bound
+    if (trial < 2) {          // every product a signed zero; with trial 1, -0 everywhere
+      std::fill(v, v + N, 0.0);
+      if (trial == 1) P = -P.cwiseAbs(), G = -G.cwiseAbs(), C = -C.cwiseAbs();
     }
     const double u = trial == 0 ? -0.0 : trial == 1 ? 0.0 : draw(rng);
-    // the fast path's Eigen expressions (simulate.cpp, run_loop and run_step_map)
-    Vector next, expected;
-    next.noalias() = P * x;
-    expected = next + G * u;
-    const Eigen::Matrix<double, 4, 1> expected_y = C * x;
-
-    const flexarm::detail::Avx2StepKernel<N> kernel(P, G, C);
-    auto state = kernel.load(x.data());
-    double y[4];
-    kernel.outputs(state, y);
-    kernel.advance(state, u);
-    Vector got;
-    kernel.store(state, got.data());
-    EXPECT_TRUE(same_bits(got.data(), expected.data(), N)) << "N = " << N << ", trial " << trial;
-    EXPECT_TRUE(same_bits(y, expected_y.data(), 4)) << "N = " << N << ", trial " << trial;
-    for (double bound : {0.5, 1.0, 2.0}) {
-      EXPECT_EQ(kernel.within(state, bound), expected.cwiseAbs().maxCoeff() <= bound);
-    }
-  }
-  Vector bad = Vector::Ones();
-  bad(N - 1) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(flexarm::detail::Avx2StepKernel<N>::within(
-      flexarm::detail::Avx2StepKernel<N>::load(bad.data()), 10.0));
-}
-#endif
-
-TEST(StepKernel, IsEigensFixedSizeArithmeticBitForBit) {
+    const flexarm::detail::StepMatrices<N> m(P, G, C);
+    double expected[R];
+    for (int i = 0; i < R; ++i) expected[i] = pairwise(m.M.data(), R, i, v, 0, N) + m.H(i) * u;
+    const std::string what = "N = " + std::to_string(N) + ", trial " + std::to_string(trial);
+    expect_kernel_step<flexarm::detail::PortableStepKernel<N>, N>(
+        flexarm::detail::PortableStepKernel<N>(m), v, u, expected, "portable, " + what);
 #if FLEXARM_HAS_AVX2_KERNEL
-  if (!flexarm::detail::avx2_kernel_available()) GTEST_SKIP() << "the CPU has no AVX2";
-  std::mt19937_64 rng(17);
-  expect_kernel_is_eigen<4>(rng);
-  expect_kernel_is_eigen<6>(rng);
-  expect_kernel_is_eigen<8>(rng);
-  expect_kernel_is_eigen<10>(rng);
-  expect_kernel_is_eigen<12>(rng);
-  expect_kernel_is_eigen<14>(rng);
-  expect_kernel_is_eigen<16>(rng);
-  expect_kernel_is_eigen<18>(rng);
-  expect_kernel_is_eigen<20>(rng);
-  expect_kernel_is_eigen<22>(rng);
-#else
-  GTEST_SKIP() << "the AVX2 kernel is not compiled in this build (FMA, or not x86-64)";
+    if (flexarm::detail::avx2_kernel_available()) {
+      expect_kernel_step<flexarm::detail::Avx2StepKernel<N>, N>(
+          flexarm::detail::Avx2StepKernel<N>(m), v, u, expected, "AVX2, " + what);
+    }
 #endif
+  }
+  double bad[R];
+  std::fill(bad, bad + R, 1.0);
+  bad[N - 1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(flexarm::detail::PortableStepKernel<N>::within(
+      flexarm::detail::PortableStepKernel<N>::load(bad), 10.0));
+#if FLEXARM_HAS_AVX2_KERNEL
+  if (flexarm::detail::avx2_kernel_available()) {
+    EXPECT_FALSE(flexarm::detail::Avx2StepKernel<N>::within(
+        flexarm::detail::Avx2StepKernel<N>::load(bad), 10.0));
+  }
+#endif
+}
+
+TEST(StepKernel, IsThePairwiseArithmeticBitForBit) {
+  std::mt19937_64 rng(17);
+  expect_step_is_written_out<4>(rng);
+  expect_step_is_written_out<6>(rng);
+  expect_step_is_written_out<8>(rng);
+  expect_step_is_written_out<10>(rng);
+  expect_step_is_written_out<12>(rng);
+  expect_step_is_written_out<14>(rng);
+  expect_step_is_written_out<16>(rng);
+  expect_step_is_written_out<18>(rng);
+  expect_step_is_written_out<20>(rng);
+  expect_step_is_written_out<22>(rng);
 }
 
 // Every kind of law on the fast path, at 1 to 10 modes.
@@ -175,6 +202,10 @@ TEST(StepKernel, FastPathAgreesWithTheFullPathToRounding) {
       ASSERT_EQ(slow.measurements.rows(), fast.states.rows());
       const double scale = fast.states.cwiseAbs().maxCoeff();
       EXPECT_LT((fast.states - slow.states).cwiseAbs().maxCoeff(), 1e-12 * scale)
+          << flexarm::controller_name(law) << ", n_modes = " << n_modes;
+      // the tip outputs the fast path carries in its step, against C x of the full path
+      EXPECT_LT((fast.outputs - slow.outputs).cwiseAbs().maxCoeff(),
+                1e-12 * fast.outputs.cwiseAbs().maxCoeff())
           << flexarm::controller_name(law) << ", n_modes = " << n_modes;
       EXPECT_LT((fast.control - slow.control).cwiseAbs().maxCoeff(),
                 1e-12 * std::max(1e-300, fast.control.cwiseAbs().maxCoeff()))

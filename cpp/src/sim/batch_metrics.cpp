@@ -41,17 +41,33 @@ RunMetrics run_metrics(const double* w, std::ptrdiff_t w_stride, const double* u
   for (Eigen::Index k = n - tail; k < n; ++k) sum += at(k);
   const double w_inf = sum / static_cast<double>(tail);
 
+  // One pass over each half, four samples at a time into four accumulators per reduction:
+  // one accumulator would make each pass wait on the latency of its additions and
+  // comparisons. The lanes and their order are fixed, so the result is too.
+  constexpr int kLanes = 4;
+  double tip[kLanes] = {}, sum_sq[kLanes] = {}, torque[kLanes] = {};
+  auto pass = [&](Eigen::Index lo, Eigen::Index hi) {
+    double peak[kLanes] = {};  // of the deviation from w_inf
+    auto take = [&](int l, Eigen::Index k) {
+      const double v = at(k);
+      peak[l] = std::max(peak[l], std::abs(v - w_inf));
+      tip[l] = std::max(tip[l], std::abs(v));
+      sum_sq[l] += v * v;
+      torque[l] = std::max(torque[l], std::abs(u[k]));
+    };
+    Eigen::Index k = lo;
+    for (; k + kLanes <= hi; k += kLanes) {
+      for (int l = 0; l < kLanes; ++l) take(l, k + l);
+    }
+    for (int l = 0; k < hi; ++k, ++l) take(l, k);
+    return std::max(std::max(peak[0], peak[1]), std::max(peak[2], peak[3]));
+  };
+  const double peak_first = pass(0, n / 2), peak_second = pass(n / 2, n);
   RunMetrics m;
-  double peak_first = 0.0, peak_second = 0.0, sum_sq = 0.0;  // deviations, by half of the run
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double dev = std::abs(at(k) - w_inf);
-    double& peak = k < n / 2 ? peak_first : peak_second;
-    peak = std::max(peak, dev);
-    m.tip_peak = std::max(m.tip_peak, std::abs(at(k)));
-    sum_sq += at(k) * at(k);
-    m.torque_peak = std::max(m.torque_peak, std::abs(u[k]));
-  }
-  m.tip_rms = std::sqrt(sum_sq / static_cast<double>(n));
+  m.tip_peak = std::max(std::max(tip[0], tip[1]), std::max(tip[2], tip[3]));
+  m.torque_peak = std::max(std::max(torque[0], torque[1]), std::max(torque[2], torque[3]));
+  m.tip_rms =
+      std::sqrt(((sum_sq[0] + sum_sq[1]) + (sum_sq[2] + sum_sq[3])) / static_cast<double>(n));
   const double peak_dev = std::max(peak_first, peak_second);
   // a growing run deviates most in its second half (halves, not the final window: a slow
   // oscillation can have a quiet final window however fast it grows)
@@ -73,8 +89,13 @@ RunMetrics run_metrics(const double* w, std::ptrdiff_t w_stride, const double* u
   if (first >= n) {
     m.residual = kNaN;
   } else {
-    m.residual = 0.0;
-    for (Eigen::Index k = first; k < n; ++k) m.residual = std::max(m.residual, std::abs(at(k)));
+    double residual[kLanes] = {};
+    Eigen::Index k = first;
+    for (; k + kLanes <= n; k += kLanes) {
+      for (int l = 0; l < kLanes; ++l) residual[l] = std::max(residual[l], std::abs(at(k + l)));
+    }
+    for (; k < n; ++k) residual[0] = std::max(residual[0], std::abs(at(k)));
+    m.residual = std::max(std::max(residual[0], residual[1]), std::max(residual[2], residual[3]));
   }
   return m;
 }

@@ -248,23 +248,25 @@ Bad dispatch(const Loop& loop, Controller& active, const Eigen::Ref<const Eigen:
 /// Whether the fast path may run on the AVX2 kernel (a test switch: both give the same bits).
 std::atomic<bool> avx2_kernel_allowed{true};
 
-#if FLEXARM_HAS_AVX2_KERNEL
-/// run_loop<N, false> on the AVX2 kernel (step_kernel.hpp): the same loop, sample for sample
-/// and bit for bit, with the state kept in registers between the stores of its rows.
+// The fast path's loop on a step kernel (step_kernel.hpp): run_loop<N, false> sample for
+// sample, with the state and the carried outputs in the kernel's vector. It is written twice,
+// run_portable and run_avx2, because GCC inlines AVX2 code only into functions compiled for
+// AVX2 as a whole; the two are the same line for line, and the tests hold them to the same
+// bits for every law.
+
+/// The fast-path loop on PortableStepKernel<N>.
 template <int N, class Law>
-FLEXARM_AVX2 Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& kernel, Law& law,
-                          const Eigen::Ref<const Eigen::VectorXd>& x0,
-                          const detail::TrajectoryView& out) {
-  using Kernel = detail::Avx2StepKernel<N>;
+Bad run_portable(const Loop& loop, const detail::PortableStepKernel<N>& kernel, Law& law,
+                 const double* v0, const detail::TrajectoryView& out) {
+  using Kernel = detail::PortableStepKernel<N>;
   const ReadOut& ro = *loop.read_out;
   const int i_theta = ro.hub_angle, i_rate = ro.hub_rate;
-  // in locals: the stores through the trajectory's pointers could otherwise alias them
-  double* const states = out.states;
+  double* const states = out.states;  // in locals: stores through them could alias members
   double* const outputs = out.outputs;
   double* const control = out.control;
   const Eigen::Index n_steps = loop.n_steps;
   const double bound = loop.bound;
-  typename Kernel::State x = Kernel::load(x0.data());
+  typename Kernel::State v = Kernel::load(v0);
   runtime::Measurement y;
   const bool full_state = law.needs().full_state;
   if (full_state) y.n_states = N;
@@ -272,20 +274,66 @@ FLEXARM_AVX2 Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& ker
   bool diverged = false;
   for (Eigen::Index k = 0;; ++k) {
     double* row = states + k * N;  // x_k, stored first: the sensors read it from there
-    Kernel::store(x, row);
-    y.y[static_cast<int>(Sensor::HubAngle)] = i_theta == 0 ? Kernel::first(x) : row[i_theta];
-    y.y[static_cast<int>(Sensor::HubRate)] = row[i_rate];
+    Kernel::store_state(v, row);
+    double* y_row = outputs + k * kNumOutputs;
+    y_row[0] = y.y[static_cast<int>(Sensor::HubAngle)] = row[i_theta];
+    y_row[1] = y.y[static_cast<int>(Sensor::HubRate)] = row[i_rate];
+    Kernel::store_carried(v, y_row);
     if (full_state) y.x = row;
     if (k == 0) law.reset(y);
     const double u = law.step(y, runtime::Reference{});
-    kernel.outputs(x, outputs + k * kNumOutputs);
     control[k] = u;
     if (k == n_steps) {
-      diverged = !Kernel::within(x, bound) || !std::isfinite(u);
+      diverged = !Kernel::within(v, bound) || !std::isfinite(u);
       break;
     }
-    kernel.advance(x, u);
-    if (k % 64 == 0 && !Kernel::within(x, bound)) {  // as in run_loop
+    kernel.advance(v, u);
+    if (k % 64 == 0 && !Kernel::within(v, bound)) {  // as in run_loop
+      written = k;
+      diverged = true;
+      break;
+    }
+  }
+  if (!diverged) return {};
+  return first_bad(out, N, written, loop.bound);
+}
+
+#if FLEXARM_HAS_AVX2_KERNEL
+/// The fast-path loop on Avx2StepKernel<N>: run_portable, line for line.
+template <int N, class Law>
+FLEXARM_AVX2_LOOP Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& kernel, Law& law,
+                               const double* v0, const detail::TrajectoryView& out) {
+  using Kernel = detail::Avx2StepKernel<N>;
+  const ReadOut& ro = *loop.read_out;
+  const int i_theta = ro.hub_angle, i_rate = ro.hub_rate;
+  double* const states = out.states;
+  double* const outputs = out.outputs;
+  double* const control = out.control;
+  const Eigen::Index n_steps = loop.n_steps;
+  const double bound = loop.bound;
+  typename Kernel::State v = Kernel::load(v0);
+  runtime::Measurement y;
+  const bool full_state = law.needs().full_state;
+  if (full_state) y.n_states = N;
+  Eigen::Index written = n_steps;
+  bool diverged = false;
+  for (Eigen::Index k = 0;; ++k) {
+    double* row = states + k * N;
+    Kernel::store_state(v, row);
+    double* y_row = outputs + k * kNumOutputs;
+    y_row[0] = y.y[static_cast<int>(Sensor::HubAngle)] = row[i_theta];
+    y_row[1] = y.y[static_cast<int>(Sensor::HubRate)] = row[i_rate];
+    Kernel::store_carried(v, y_row);
+    if (full_state) y.x = row;
+    if (k == 0) law.reset(y);
+    const double u = law.step(y, runtime::Reference{});
+    control[k] = u;
+    if (k == n_steps) {
+      diverged = !Kernel::within(v, bound) || !std::isfinite(u);
+      break;
+    }
+    kernel.advance(v, u);
+    if (k % 64 == 0 && !Kernel::within(v, bound)) {
       written = k;
       diverged = true;
       break;
@@ -297,34 +345,49 @@ FLEXARM_AVX2 Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& ker
 #endif
 
 /// The fast path: a linear plant on the precomputed RK4 step map x+ = P x + G u
-/// (docs/theory.md, Eq. (5.1)), N states fixed at compile time; on the AVX2 kernel where the
-/// CPU has it.
+/// (docs/theory.md, Eq. (5.1)). N states fixed at compile time run on a step kernel
+/// (step_kernel.hpp: pairwise column sums, the tip outputs carried in the step), the AVX2 one
+/// where the CPU has it; more states (Eigen::Dynamic), or a read-out whose hub rows are not
+/// states, in run_loop with the same step arithmetic (step_any_size), on every CPU.
 template <int N>
 Bad run_step_map(const Loop& loop, const StepMap& map, Controller& active,
                  const Eigen::Ref<const Eigen::VectorXd>& x0, const detail::TrajectoryView& out) {
-#if FLEXARM_HAS_AVX2_KERNEL
+  const ReadOut& ro = *loop.read_out;
   if constexpr (N != Eigen::Dynamic) {
-    if (detail::avx2_kernel_available() && avx2_kernel_allowed.load(std::memory_order_relaxed)) {
-      const detail::Avx2StepKernel<N> kernel(map.P, map.G, loop.read_out->outputs);
+    if (detail::hub_outputs_are_states(ro.outputs, ro.hub_angle, ro.hub_rate)) {
+      const detail::StepMatrices<N> matrices(map.P, map.G, ro.outputs);
+      double v0[N + detail::kCarriedOutputs];  // x0 and its carried outputs, C x0 as run_loop
+      const Eigen::Matrix<double, kNumOutputs, 1> y0 =
+          Eigen::Matrix<double, kNumOutputs, N>(ro.outputs) * Eigen::Matrix<double, N, 1>(x0);
+      std::copy(x0.data(), x0.data() + N, v0);
+      v0[N] = y0(detail::kFirstCarried);
+      v0[N + 1] = y0(detail::kFirstCarried + 1);
+#if FLEXARM_HAS_AVX2_KERNEL
+      if (detail::avx2_kernel_available() && avx2_kernel_allowed.load(std::memory_order_relaxed)) {
+        const detail::Avx2StepKernel<N> kernel(matrices);
+        return std::visit(
+            [&](auto& law) {
+              auto&& runnable = sized<N>(law);
+              return run_avx2<N>(loop, kernel, runnable, v0, out);
+            },
+            active);
+      }
+#endif
+      const detail::PortableStepKernel<N> kernel(matrices);
       return std::visit(
           [&](auto& law) {
             auto&& runnable = sized<N>(law);
-            return run_avx2<N>(loop, kernel, runnable, x0, out);
+            return run_portable<N>(loop, kernel, runnable, v0, out);
           },
           active);
     }
   }
-#endif
-  using Vector = Eigen::Matrix<double, N, 1>;
-  const Eigen::Matrix<double, N, N> P = map.P;
-  const Vector G = map.G;
-  Vector next(x0.size());
-  auto advance = [&](Vector& x, double u, double, double) {
-    next.noalias() = P * x;
-    x = next + G * u;
+  Eigen::VectorXd next(x0.size());
+  auto advance = [&](Eigen::VectorXd& x, double u, double, double) {
+    detail::step_any_size(map.P, map.G, x, u, next);
   };
-  auto no_derivative = [](Vector&, const Vector&, double, double, double) {};
-  return dispatch<N, false>(loop, active, x0, advance, no_derivative, out);
+  auto no_derivative = [](Eigen::VectorXd&, const Eigen::VectorXd&, double, double, double) {};
+  return dispatch<Eigen::Dynamic, false>(loop, active, x0, advance, no_derivative, out);
 }
 
 /// `run(std::integral_constant<int, N>{})` with N the state count fixed at compile time for
@@ -445,8 +508,7 @@ Bad run_full(const Loop& loop, const Plant& plant, const SimulationOptions& opti
                                    : rk4_step_map(linear->A, linear->e, map->h, map->substeps).G;
     Eigen::VectorXd next(x0.size());
     auto advance = [&](Eigen::VectorXd& x, double u, double w, double) {
-      next.noalias() = map->P * x;
-      x = next + map->G * u;
+      detail::step_any_size(map->P, map->G, x, u, next);  // the fast path's bits
       if (w != 0.0) x += Gw * w;
     };
     return dispatch<Eigen::Dynamic, true>(loop, active, x0, advance, derivative, out);
@@ -505,6 +567,19 @@ double divergence_scale(const Eigen::Ref<const Eigen::VectorXd>& x0, const Signa
 Eigen::Index sample_count(const SimulationOptions& options) {
   validate_options(options);
   return static_cast<Eigen::Index>(std::llround(options.duration_s * options.rate_hz)) + 1;
+}
+
+const Eigen::VectorXd& sample_times(double rate_hz, Eigen::Index samples) {
+  detail::require_positive("rate_hz", rate_hz);
+  detail::require(samples >= 1, "samples", "an integer >= 1", static_cast<double>(samples));
+  thread_local Eigen::VectorXd times;
+  thread_local double times_rate = 0.0;
+  if (times_rate != rate_hz || times.size() != samples) {
+    times.resize(samples);
+    for (Eigen::Index k = 0; k < samples; ++k) times(k) = static_cast<double>(k) / rate_hz;
+    times_rate = rate_hz;
+  }
+  return times;
 }
 
 namespace detail {
@@ -605,10 +680,7 @@ SimulationResult simulate(const Plant& plant, const Controller& controller,
                           const SimulationOptions& options, const Signals& signals) {
   const Eigen::Index samples = sample_count(options);
   SimulationResult result;
-  result.time.resize(samples);
-  for (Eigen::Index k = 0; k < samples; ++k) {
-    result.time(k) = static_cast<double>(k) / options.rate_hz;
-  }
+  result.time = sample_times(options.rate_hz, samples);
   result.states.resize(samples, plant_states(plant));
   result.control.resize(samples);
   result.outputs.resize(samples, kNumOutputs);

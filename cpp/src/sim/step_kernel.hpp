@@ -1,24 +1,36 @@
 #pragma once
 /// @file
-/// Private to the loop (cpp/src/sim): the fast path's step x+ = P x + G u and output row
-/// y = C x for N states fixed at compile time, with the state held in AVX2 registers.
+/// Private to the loop (cpp/src/sim): the fast path's step for N states fixed at compile
+/// time, on the vector v = [x; w(L); L theta + w(L)] of the state and the two outputs that
+/// are not states (the hub angle and rate outputs are the states x(hub_angle), x(hub_rate)):
 ///
-/// The arithmetic is that of Eigen's fixed-size products in a build without FMA, operation
-/// for operation: each entry is summed over the columns in order, multiplies and adds
-/// rounded separately, and where Eigen runs its matrix-vector (GEMV) kernel (N >= 8) a zero
-/// sum is +0 as there. So a run gives the same
-/// bits with or without this kernel (tests/cpp/test_step_kernel.cpp); it is faster because
-/// the state never leaves the registers and the vectors are four doubles wide, not two
-/// (docs/performance.md). Selected at run time on CPUs with AVX2; builds with FMA (where
-/// Eigen fuses multiply-adds) or for other architectures do not compile it.
+///   v+ = M x + H u,   M = [P; C_w P] ((N + 2) x N),   H = [G; C_w G],
+///
+/// with P, G the RK4 step map and C_w the tip rows of the read-out (rows 2 and 3). Carrying
+/// the two outputs in the step puts them in the lanes a packet of four rows leaves over
+/// (N = 6: two packets for x and outputs, where x and C x alone took three): the loop is
+/// bound by its multiplies and additions, and this removes a third of them
+/// (docs/performance.md).
+///
+/// The arithmetic is fixed here, once, for every CPU: each entry's sum over the N columns is
+/// taken pairwise (column_sum()), then H u is added, each product and addition rounded on its
+/// own. PortableStepKernel is the plain form and Avx2StepKernel the same operations with v in
+/// AVX2 registers, selected at run time on CPUs with AVX2; both give the same bits
+/// (tests/cpp/test_step_kernel.cpp). Builds with FMA (where the compiler may fuse
+/// multiply-adds) or for other architectures do not compile the AVX2 kernel.
 
 #include <Eigen/Core>
 #include <cstdint>
+
+#include "flexarm/model/amm_model.hpp"
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__) && !defined(__FMA__)
 #define FLEXARM_HAS_AVX2_KERNEL 1
 #include <immintrin.h>
 #define FLEXARM_AVX2 __attribute__((target("avx2")))
+#define FLEXARM_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
+/// A loop on the AVX2 kernel: everything it calls inlined, so that v stays in registers.
+#define FLEXARM_AVX2_LOOP __attribute__((target("avx2"), flatten))
 #else
 #define FLEXARM_HAS_AVX2_KERNEL 0
 #endif
@@ -35,19 +47,125 @@ inline bool avx2_kernel_available() noexcept {
 #endif
 }
 
+/// The rows of the step's read-out carried in v: tip deflection and tip displacement.
+constexpr int kCarriedOutputs = 2;
+constexpr int kFirstCarried = static_cast<int>(Output::TipDeflection);
+
+/// Whether the read-out's hub rows are the states hub_angle and hub_rate (as in every AMM
+/// plant), so that the step need not compute them: the kernels' condition.
+template <class MatC>
+bool hub_outputs_are_states(const MatC& C, int hub_angle, int hub_rate) {
+  for (int j = 0; j < C.cols(); ++j) {
+    if (C(static_cast<int>(Output::HubAngle), j) != (j == hub_angle ? 1.0 : 0.0)) return false;
+    if (C(static_cast<int>(Output::HubVelocity), j) != (j == hub_rate ? 1.0 : 0.0)) return false;
+  }
+  return true;
+}
+
+/// Where the pairwise sum of the columns lo..hi-1 splits: the first half takes the odd one.
+constexpr int split(int lo, int hi) { return lo + (hi - lo + 1) / 2; }
+
+/// sum_j M(:, j) v(j) over the columns Lo..Hi-1, pairwise: the sum of the two halves' sums.
+template <int Lo, int Hi, int R, int N>
+Eigen::Matrix<double, R, 1> column_sum(const Eigen::Matrix<double, R, N>& M,
+                                       const Eigen::Matrix<double, R, 1>& v) noexcept {
+  if constexpr (Hi - Lo == 1) {
+    return M.col(Lo) * v(Lo);
+  } else {
+    constexpr int kMid = split(Lo, Hi);
+    const Eigen::Matrix<double, R, 1> first = column_sum<Lo, kMid>(M, v);
+    const Eigen::Matrix<double, R, 1> second = column_sum<kMid, Hi>(M, v);
+    return first + second;
+  }
+}
+
+/// Entry i of sum_j P(i, j) x(j) over the columns lo..hi-1, pairwise: column_sum() for one
+/// entry, at sizes known only at run time.
+inline double pairwise_entry(const Eigen::MatrixXd& P, const double* x, Eigen::Index i,
+                             Eigen::Index lo, Eigen::Index hi) noexcept {
+  if (hi - lo == 1) return P(i, lo) * x[lo];
+  const Eigen::Index mid = lo + (hi - lo + 1) / 2;
+  return pairwise_entry(P, x, i, lo, mid) + pairwise_entry(P, x, i, mid, hi);
+}
+
+/// x <- P x + G u in the kernels' arithmetic at any size (the full path and states beyond the
+/// fixed sizes), so that every path of a linear plant steps the same bits. `next`: scratch
+/// of x.size() entries (nothing is allocated here).
+inline void step_any_size(const Eigen::MatrixXd& P, const Eigen::VectorXd& G, Eigen::VectorXd& x,
+                          double u, Eigen::VectorXd& next) noexcept {
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    next(i) = pairwise_entry(P, x.data(), i, 0, x.size()) + G(i) * u;
+  }
+  x = next;  // a copy, not a swap: the loop's measurement points into x's storage
+}
+
+/// M and H of the file comment, from the step map (P, G) and the read-out C (4 x N). Built
+/// once per run by the same Eigen expressions for both kernels.
+template <int N>
+struct StepMatrices {
+  static constexpr int kRows = N + kCarriedOutputs;
+  Eigen::Matrix<double, kRows, N> M;
+  Eigen::Matrix<double, kRows, 1> H;
+
+  template <class MatP, class VecG, class MatC>
+  StepMatrices(const MatP& P, const VecG& G, const MatC& C) {
+    const Eigen::MatrixXd Cw = C.middleRows(kFirstCarried, kCarriedOutputs);
+    const Eigen::MatrixXd CwP = Cw * P;
+    const Eigen::VectorXd CwG = Cw * G;
+    M.template topRows<N>() = P;
+    M.template bottomRows<kCarriedOutputs>() = CwP;
+    H.template head<N>() = G;
+    H.template tail<kCarriedOutputs>() = CwG;
+  }
+};
+
+/// The step in plain C++ (Eigen's coefficient-wise operations).
+template <int N>
+class PortableStepKernel {
+ public:
+  static constexpr int kRows = N + kCarriedOutputs;
+  using State = Eigen::Matrix<double, kRows, 1>;
+
+  explicit PortableStepKernel(const StepMatrices<N>& m) : M_(m.M), H_(m.H) {}
+
+  /// v from kRows doubles.
+  static State load(const double* v) noexcept { return Eigen::Map<const State>(v); }
+  /// x, the first N entries.
+  static void store_state(const State& s, double* x) noexcept {
+    Eigen::Map<Eigen::Matrix<double, N, 1>> out(x);
+    out = s.template head<N>();
+  }
+  /// outputs 2 and 3 (y[2], y[3]).
+  static void store_carried(const State& s, double* y) noexcept {
+    y[kFirstCarried] = s(N);
+    y[kFirstCarried + 1] = s(N + 1);
+  }
+  /// |x|_inf <= bound over the N states, false for a NaN entry.
+  static bool within(const State& s, double bound) noexcept {
+    return s.template head<N>().cwiseAbs().template maxCoeff<Eigen::PropagateNaN>() <= bound;
+  }
+  /// v <- M x + H u.
+  void advance(State& s, double u) const noexcept {
+    const State sum = column_sum<0, N>(M_, s);
+    const State Hu = H_ * u;
+    s = sum + Hu;
+  }
+
+ private:
+  Eigen::Matrix<double, kRows, N> M_;
+  State H_;
+};
+
 #if FLEXARM_HAS_AVX2_KERNEL
 
-/// The state x (N doubles, N even, 4 <= N) in registers, and the step and output maps on it.
-/// P (N x N), G (N) and C (4 x N) are column-major copies owned by the kernel.
+/// The step with v (N + 2 doubles, N even, N >= 4) in AVX2 registers: packets of four rows
+/// and, where N + 2 is not a multiple of four, one of two (the carried outputs).
 template <int N>
 class Avx2StepKernel {
   static_assert(N >= 4 && N % 2 == 0, "the AVX2 kernel needs an even N >= 4");
-  static constexpr int kFull = N / 4;          ///< packets of four rows
-  static constexpr bool kHalf = (N % 4) != 0;  ///< and one of two
-  /// Eigen's choice for Matrix<N, N> * Matrix<N, 1> (GEMV adds +0 at both ends of the sum).
-  static constexpr bool kGemv =
-      Eigen::internal::product_type<Eigen::Matrix<double, N, N>,
-                                    Eigen::Matrix<double, N, 1>>::value == Eigen::GemvProduct;
+  static constexpr int kRows = N + kCarriedOutputs;
+  static constexpr int kFull = kRows / 4;          ///< packets of four rows
+  static constexpr bool kHalf = (kRows % 4) != 0;  ///< and one of two: then N % 4 == 0
 
  public:
   struct State {
@@ -55,115 +173,103 @@ class Avx2StepKernel {
     __m128d half;
   };
 
-  /// @param P, C column-major, @param G: copied.
-  template <class MatP, class VecG, class MatC>
-  Avx2StepKernel(const MatP& P, const VecG& G, const MatC& C) {
+  explicit Avx2StepKernel(const StepMatrices<N>& m) {
     for (int j = 0; j < N; ++j) {
-      for (int i = 0; i < N; ++i) P_[j * N + i] = P(i, j);
-      for (int i = 0; i < 4; ++i) C_[j * 4 + i] = C(i, j);
-      G_[j] = G(j);
+      for (int i = 0; i < kRows; ++i) M_[j * kRows + i] = m.M(i, j);
     }
+    for (int i = 0; i < kRows; ++i) H_[i] = m.H(i);
   }
 
-  FLEXARM_AVX2 static State load(const double* x) noexcept {
+  FLEXARM_AVX2 static State load(const double* v) noexcept {
     State s;
-    for (int p = 0; p < kFull; ++p) s.full[p] = _mm256_loadu_pd(x + 4 * p);
-    s.half = kHalf ? _mm_loadu_pd(x + 4 * kFull) : _mm_setzero_pd();
+    for (int p = 0; p < kFull; ++p) s.full[p] = _mm256_loadu_pd(v + 4 * p);
+    s.half = kHalf ? _mm_loadu_pd(v + 4 * kFull) : _mm_setzero_pd();
     return s;
   }
 
-  FLEXARM_AVX2 static void store(const State& s, double* x) noexcept {
-    for (int p = 0; p < kFull; ++p) _mm256_storeu_pd(x + 4 * p, s.full[p]);
-    if (kHalf) _mm_storeu_pd(x + 4 * kFull, s.half);
+  FLEXARM_AVX2 static void store_state(const State& s, double* x) noexcept {
+    if constexpr (kHalf) {  // x fills the full packets
+      for (int p = 0; p < kFull; ++p) _mm256_storeu_pd(x + 4 * p, s.full[p]);
+    } else {  // the last packet holds x(N-2), x(N-1) and the carried outputs
+      for (int p = 0; p + 1 < kFull; ++p) _mm256_storeu_pd(x + 4 * p, s.full[p]);
+      _mm_storeu_pd(x + 4 * (kFull - 1), _mm256_castpd256_pd128(s.full[kFull - 1]));
+    }
   }
 
-  /// x(0).
-  FLEXARM_AVX2 static double first(const State& s) noexcept { return _mm256_cvtsd_f64(s.full[0]); }
+  FLEXARM_AVX2 static void store_carried(const State& s, double* y) noexcept {
+    if constexpr (kHalf) {
+      _mm_storeu_pd(y + kFirstCarried, s.half);
+    } else {
+      _mm_storeu_pd(y + kFirstCarried, _mm256_extractf128_pd(s.full[kFull - 1], 1));
+    }
+  }
 
-  /// |x|_inf <= bound, false for a NaN entry (as within() of the loop).
+  /// |x|_inf <= bound over the N states, false for a NaN entry.
   FLEXARM_AVX2 static bool within(const State& s, double bound) noexcept {
     const __m256d sign = _mm256_set1_pd(-0.0);
     const __m256d b = _mm256_set1_pd(bound);
     int ok = 0xF;
     for (int p = 0; p < kFull; ++p) {
-      ok &= _mm256_movemask_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, s.full[p]), b, _CMP_LE_OQ));
-    }
-    if (kHalf) {
-      const __m128d a = _mm_andnot_pd(_mm256_castpd256_pd128(sign), s.half);
-      ok &= _mm_movemask_pd(_mm_cmp_pd(a, _mm256_castpd256_pd128(b), _CMP_LE_OQ)) | 0xC;
+      const int lanes =
+          _mm256_movemask_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, s.full[p]), b, _CMP_LE_OQ));
+      ok &= (!kHalf && p == kFull - 1) ? (lanes | 0xC) : lanes;  // not the carried outputs
     }
     return ok == 0xF;
   }
 
-  /// y = C x, four outputs.
-  FLEXARM_AVX2 void outputs(const State& s, double* y) const noexcept {
-    __m256d acc = _mm256_mul_pd(_mm256_load_pd(C_), broadcast(s, 0));
-    for (int j = 1; j < N; ++j) {
-      acc = _mm256_add_pd(acc, _mm256_mul_pd(_mm256_load_pd(C_ + 4 * j), broadcast(s, j)));
-    }
-    _mm256_storeu_pd(y, acc);
-  }
-
-  /// x <- P x + G u. Eigen's GEMV kernel sums from +0 and adds the sum to +0; one addition
-  /// of +0 after the sum gives the same bits (the only difference either makes is that a
-  /// zero sum is +0, never -0).
+  /// v <- M x + H u, in the arithmetic of PortableStepKernel::advance().
   FLEXARM_AVX2 void advance(State& s, double u) const noexcept {
-    const __m256d zero = _mm256_setzero_pd();
-    __m256d acc[kFull];
-    __m128d acc_half = _mm_setzero_pd();
-    const __m256d b0 = broadcast(s, 0);
-    for (int p = 0; p < kFull; ++p) {
-      acc[p] = _mm256_mul_pd(_mm256_load_pd(P_ + 4 * p), b0);
-    }
-    if (kHalf) {
-      acc_half = _mm_mul_pd(_mm_load_pd(P_ + 4 * kFull), _mm256_castpd256_pd128(b0));
-    }
-    for (int j = 1; j < N; ++j) {
-      const __m256d b = broadcast(s, j);
-      const double* column = P_ + N * j;
-      for (int p = 0; p < kFull; ++p) {
-        acc[p] = _mm256_add_pd(acc[p], _mm256_mul_pd(_mm256_loadu_pd(column + 4 * p), b));
-      }
-      if (kHalf) {
-        acc_half = _mm_add_pd(
-            acc_half, _mm_mul_pd(_mm_loadu_pd(column + 4 * kFull), _mm256_castpd256_pd128(b)));
-      }
-    }
+    const State sum = column_sum<0, N>(s);
     const __m256d uu = _mm256_set1_pd(u);
     for (int p = 0; p < kFull; ++p) {
-      if (kGemv) acc[p] = _mm256_add_pd(acc[p], zero);
-      s.full[p] = _mm256_add_pd(acc[p], _mm256_mul_pd(_mm256_load_pd(G_ + 4 * p), uu));
+      s.full[p] = _mm256_add_pd(sum.full[p], _mm256_mul_pd(_mm256_load_pd(H_ + 4 * p), uu));
     }
-    if (kHalf) {
-      if (kGemv) acc_half = _mm_add_pd(acc_half, _mm256_castpd256_pd128(zero));
-      s.half = _mm_add_pd(acc_half,
-                          _mm_mul_pd(_mm_loadu_pd(G_ + 4 * kFull), _mm256_castpd256_pd128(uu)));
+    if constexpr (kHalf) {
+      s.half =
+          _mm_add_pd(sum.half, _mm_mul_pd(_mm_load_pd(H_ + 4 * kFull), _mm256_castpd256_pd128(uu)));
     }
   }
 
  private:
-  /// x(j) in every lane, from the registers (j is a constant after unrolling).
-  FLEXARM_AVX2 static __m256d broadcast(const State& s, int j) noexcept {
-    const int p = j / 4;
-    if (p < kFull) {
-      switch (j % 4) {
-        case 0:
-          return _mm256_permute4x64_pd(s.full[p], 0x00);
-        case 1:
-          return _mm256_permute4x64_pd(s.full[p], 0x55);
-        case 2:
-          return _mm256_permute4x64_pd(s.full[p], 0xAA);
-        default:
-          return _mm256_permute4x64_pd(s.full[p], 0xFF);
+  /// column_sum() on the packets of v.
+  template <int Lo, int Hi>
+  FLEXARM_AVX2_INLINE State column_sum(const State& s) const noexcept {
+    State out;
+    if constexpr (Hi - Lo == 1) {
+      const __m256d b = broadcast(s, Lo);
+      const double* column = M_ + kRows * Lo;
+      for (int p = 0; p < kFull; ++p) {
+        out.full[p] = _mm256_mul_pd(_mm256_loadu_pd(column + 4 * p), b);
       }
+      out.half = kHalf ? _mm_mul_pd(_mm_loadu_pd(column + 4 * kFull), _mm256_castpd256_pd128(b))
+                       : _mm_setzero_pd();
+    } else {
+      constexpr int kMid = detail::split(Lo, Hi);
+      const State first = column_sum<Lo, kMid>(s);
+      const State second = column_sum<kMid, Hi>(s);
+      for (int p = 0; p < kFull; ++p) out.full[p] = _mm256_add_pd(first.full[p], second.full[p]);
+      out.half = kHalf ? _mm_add_pd(first.half, second.half) : _mm_setzero_pd();
     }
-    return j % 2 == 0 ? _mm256_broadcastsd_pd(s.half)
-                      : _mm256_broadcastsd_pd(_mm_unpackhi_pd(s.half, s.half));
+    return out;
   }
 
-  alignas(32) double P_[N * N];
-  alignas(32) double G_[N];
-  alignas(32) double C_[4 * N];
+  /// x(j) in every lane, from the registers (j < N lies in a full packet).
+  FLEXARM_AVX2_INLINE static __m256d broadcast(const State& s, int j) noexcept {
+    const __m256d packet = s.full[j / 4];
+    switch (j % 4) {
+      case 0:
+        return _mm256_permute4x64_pd(packet, 0x00);
+      case 1:
+        return _mm256_permute4x64_pd(packet, 0x55);
+      case 2:
+        return _mm256_permute4x64_pd(packet, 0xAA);
+      default:
+        return _mm256_permute4x64_pd(packet, 0xFF);
+    }
+  }
+
+  alignas(32) double M_[kRows * N];
+  alignas(32) double H_[kRows];
 };
 
 #endif  // FLEXARM_HAS_AVX2_KERNEL

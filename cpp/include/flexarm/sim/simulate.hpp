@@ -81,4 +81,10 @@ struct RunEnd {
 /// a run or a batch with it). @throws InvalidArgument for bad options.
 Eigen::Index sample_count(const SimulationOptions& options);
 
+/// The sample instants t_k = k / rate_hz, k = 0..samples-1, s (each a correctly rounded
+/// quotient). Remembered per thread for the last (rate, samples) asked for: the divisions
+/// cost a 2 s run at 1 kHz about a tenth of its time. @throws InvalidArgument for a rate
+/// that is not > 0 or fewer than one sample.
+const Eigen::VectorXd& sample_times(double rate_hz, Eigen::Index samples);
+
 }  // namespace flexarm
