@@ -8,6 +8,9 @@
 // open loop of issue 12 may cost on the fast path (docs/performance.md).
 
 #include <Eigen/Core>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -53,22 +56,41 @@ std::pair<double, double> paired_median_seconds(F&& f, G&& g, int repeats) {
   return {a[static_cast<std::size_t>(repeats / 2)], b[static_cast<std::size_t>(repeats / 2)]};
 }
 
-// Multiply-adds per second of a cache-resident fixed-size 16x16 matrix-vector product, the
-// same kind of work as the step, repeated: the machine's practical rate for it.
-double measured_fma_rate() {
-  Eigen::Matrix<double, 16, 16> P = Eigen::Matrix<double, 16, 16>::Random() * 0.06;
-  Eigen::Matrix<double, 16, 1> x = Eigen::Matrix<double, 16, 1>::Random(), y;
-  const int iterations = 2000000;
-  const double seconds = median_seconds(
-      [&] {
-        for (int i = 0; i < iterations; ++i) {
-          y.noalias() = P * x;
-          x = y;  // a dependency chain, as in the simulation
-        }
-      },
-      5);
-  if (!x.allFinite()) std::printf("(overflow in the rate loop)\n");
-  return 256.0 * iterations / seconds;
+// Multiply-adds per second at the machine's full throughput for the step's kind of work: a
+// multiply and a separate add (the build has no FMA), on eight independent chains so that no
+// latency is waited on, four doubles wide where the CPU has AVX2 (as the step kernel), two
+// otherwise.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx2"))) double avx2_peak_rate() {
+  __m256d acc[8];
+  for (int i = 0; i < 8; ++i) acc[i] = _mm256_set1_pd(1.0 + i * 1e-3);
+  const __m256d a = _mm256_set1_pd(0.999999), b = _mm256_set1_pd(1e-7);
+  const long iterations = 20000000;
+  const auto start = Clock::now();
+  for (long n = 0; n < iterations; ++n) {
+    for (auto& x : acc) x = _mm256_add_pd(_mm256_mul_pd(x, a), b);
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  double sink = 0.0, lanes[4];
+  for (const auto& x : acc) _mm256_storeu_pd(lanes, x), sink += lanes[0];
+  if (!std::isfinite(sink)) std::printf("(overflow in the rate loop)\n");
+  return 8.0 * 4.0 * iterations / seconds;
+}
+#endif
+
+double peak_rate() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (__builtin_cpu_supports("avx2")) return avx2_peak_rate();
+#endif
+  double acc[8] = {1, 1, 1, 1, 1, 1, 1, 1};
+  const long iterations = 20000000;
+  const auto start = Clock::now();
+  for (long n = 0; n < iterations; ++n) {
+    for (double& x : acc) x = x * 0.999999 + 1e-7;
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  if (!std::isfinite(acc[0] + acc[7])) std::printf("(overflow in the rate loop)\n");
+  return 8.0 * iterations / seconds;
 }
 
 // The plain loop: set-up (the step map) included, as in simulate().
@@ -158,8 +180,9 @@ void batches() {
 }  // namespace
 
 int main() {
-  const double rate = measured_fma_rate();
-  std::printf("measured multiply-add rate (16x16 matrix-vector chain): %.2f G/s\n", rate / 1e9);
+  const double rate = peak_rate();
+  std::printf("measured multiply-add rate (independent multiplies and adds, no FMA): %.2f G/s\n",
+              rate / 1e9);
   std::printf("%-8s %-9s %12s %12s %14s %10s %14s %16s\n", "modes", "substeps", "run (us)",
               "ns/step", "limit ns/step", "ratio", "baseline (us)", "flexarm/baseline");
   for (int n_modes : {2, 10}) {
@@ -186,8 +209,9 @@ int main() {
         1000);
     if (!std::isfinite(sink)) std::printf("baseline diverged\n");
     const double steps = 2000.0;
-    // per step: P x (nx^2), G u (nx), outputs C x (4 nx), the DFS law (2)
-    const double fmas = nx * nx + nx + 4.0 * nx + 2.0;
+    // per step: the step with its two carried outputs, [P; C_w P] x ((nx + 2) nx) and
+    // [G; C_w G] u (nx + 2), and the DFS law (2); step_kernel.hpp
+    const double fmas = (nx + 2.0) * nx + (nx + 2.0) + 2.0;
     const double limit_ns = fmas / rate * 1e9;
     const double ns = seconds / steps * 1e9;
     std::printf("%-8d %-9d %12.1f %12.1f %14.2f %10.1f %14.1f %16.2f\n", n_modes, substeps,
