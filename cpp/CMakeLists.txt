@@ -15,6 +15,7 @@ add_library(flexarm_core STATIC
   src/sim/rk4.cpp
   src/sim/step_map.cpp
   src/sim/simulate.cpp
+  src/sim/fast_path.cpp
   src/sim/batch.cpp
   src/sim/batch_metrics.cpp
   src/sim/plant.cpp
