@@ -1,30 +1,42 @@
 #include "flexarm/sim/simulate.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "flexarm/core/error.hpp"
 #include "flexarm/core/limits.hpp"
-#include "flexarm/runtime/input_shaper.hpp"
 #include "flexarm/sim/cvode_integrator.hpp"
 #include "flexarm/sim/rk4_stability.hpp"
 #include "flexarm/sim/step_map.hpp"
-#include "loop_internal.hpp"
+#include "run_loop.hpp"
 #include "step_kernel.hpp"
 
 namespace flexarm {
 
 namespace {
 
-using runtime::sensor_bit;
+using detail::Bad;
+using detail::dispatch;
+using detail::Loop;
+using detail::with_fixed_size;
+
+/// A state feedback law, alone or in a sum, must have one gain per state.
+void check_gains(const Controller& c, int nx) {
+  if (const auto* sf = std::get_if<StateFeedbackController>(&c)) {
+    if (sf->gain().size() != nx) {
+      throw InvalidArgument("state feedback gain K must have n_states = " + std::to_string(nx) +
+                            " entries, got " + std::to_string(sf->gain().size()));
+    }
+  } else if (const auto* sum = std::get_if<SumController>(&c)) {
+    for (const Controller& part : sum->parts()) check_gains(part, nx);
+  }
+}
 
 void validate_options(const SimulationOptions& options) {
   detail::require_positive("rate_hz", options.rate_hz);
@@ -42,326 +54,6 @@ const char* sensor_name(int s) {
   static const char* const names[runtime::kNumSensors] = {"hub_angle", "hub_rate", "tip_deflection",
                                                           "root_strain", "tip_acceleration"};
   return names[s];
-}
-
-/// The sensors of the fast path: read straight from the state.
-constexpr SensorSet kDirectSensors = sensor_bit(Sensor::HubAngle) | sensor_bit(Sensor::HubRate);
-
-/// What the loop reads besides the plant and controller, fixed before it runs.
-struct Loop {
-  const ReadOut* read_out = nullptr;
-  const Signals* signals = nullptr;
-  SensorSet fitted = 0;
-  Eigen::Index n_steps = 0;
-  double period = 0.0;
-  double bound = std::numeric_limits<double>::max();  ///< on |x|_inf; inf and NaN fail it too
-};
-
-/// How the first bad sample was found.
-struct Bad {
-  Eigen::Index sample = -1;  ///< -1: none
-  bool finite = true;        ///< the bad sample is finite but past the bound
-};
-
-/// |x|_inf <= bound, false for a NaN or infinite entry.
-template <class Vector>
-bool within(const Vector& x, double bound) noexcept {
-  return x.cwiseAbs().template maxCoeff<Eigen::PropagateNaN>() <= bound;
-}
-
-/// A state feedback law, alone or in a sum, must have one gain per state.
-void check_gains(const Controller& c, int nx) {
-  if (const auto* sf = std::get_if<StateFeedbackController>(&c)) {
-    if (sf->gain().size() != nx) {
-      throw InvalidArgument("state feedback gain K must have n_states = " + std::to_string(nx) +
-                            " entries, got " + std::to_string(sf->gain().size()));
-    }
-  } else if (const auto* sum = std::get_if<SumController>(&c)) {
-    for (const Controller& part : sum->parts()) check_gains(part, nx);
-  }
-}
-
-/// Searches the stored samples 0..last for the first whose state is past the bound (or not
-/// finite) or whose control is not finite; last + 1 if none is.
-Bad first_bad(const detail::TrajectoryView& out, Eigen::Index n, Eigen::Index last, double bound) {
-  for (Eigen::Index k = 0; k <= last; ++k) {
-    const Eigen::Map<const Eigen::VectorXd> x(out.states + k * n, n);
-    const bool state_ok = within(x, bound);
-    if (!state_ok || !std::isfinite(out.control[k])) {
-      return {k, x.allFinite() && std::isfinite(out.control[k])};
-    }
-  }
-  return {last + 1, true};
-}
-
-/// The sampled-data loop. At each sample k the sensors are read from x_k, the controller
-/// gives u_k, x_k, u_k, C x_k (and y_k) are stored and `advance(x, u, w, t)` moves the plant
-/// over one period with u and w held.
-///   Full = false: the paper's loop (the fast path): the hub sensors read straight from a
-///   state of N entries fixed at compile time where possible, no signals, no actuator.
-///   Full = true: the measurement model, noise, reference, disturbances and actuator.
-/// Returns the first sample past the bound or not finite (Bad::sample -1 if none).
-template <int N, bool Full, class Law, class Advance, class Derivative>
-Bad run_loop(const Loop& loop, Law& law, const Eigen::Ref<const Eigen::VectorXd>& x0,
-             Advance&& advance, Derivative&& derivative, const detail::TrajectoryView& out) {
-  using Vector = Eigen::Matrix<double, N, 1>;
-  const Eigen::Index n = x0.size();
-  const ReadOut& ro = *loop.read_out;
-  const Eigen::Matrix<double, kNumOutputs, N> C = ro.outputs;
-  const int i_theta = ro.hub_angle, i_rate = ro.hub_rate;
-  Vector x = x0;
-  runtime::Measurement y;
-  if (law.needs().full_state) {
-    y.x = x.data();
-    y.n_states = static_cast<int>(n);
-  }
-  // Full path only: the sensors fitted, the held inputs of the last period (for the
-  // accelerometer) and the actuator's last output.
-  int fitted[runtime::kNumSensors] = {};
-  int n_fitted = 0;
-  bool reads_rate = false;
-  for (int s = 0; s < runtime::kNumSensors; ++s) {
-    if ((loop.fitted >> s) & 1u) {
-      fitted[n_fitted++] = s;
-      reads_rate = reads_rate || !ro.sensor_rates.row(s).isZero(0.0);
-    }
-  }
-  Vector xdot(n);
-  double u_held = 0.0, w_held = 0.0, u_last = 0.0;
-  const Signals* sig = loop.signals;
-  const double max_step = Full ? sig->actuator.rate_limit * loop.period : 0.0;
-  // Full path only: the input shaper, one block each for r, r' and r'' (the same weights, so
-  // the shaped rate and acceleration are those of the shaped angle), built before the loop.
-  std::optional<runtime::InputShaper<runtime::Dynamic>> shapers[3];
-  if constexpr (Full) {
-    if (sig->shaper_weights.size() != 0) {
-      for (auto& shaper : shapers) shaper.emplace(sig->shaper_weights);
-    }
-  }
-  // Full path only: the commands computed but not yet applied (the computation delay), a
-  // ring of delay_samples entries, allocated here and only read and written in the loop.
-  std::vector<double> pending(Full ? static_cast<std::size_t>(sig->actuator.delay_samples) : 0,
-                              0.0);
-  std::size_t next_pending = 0;
-
-  // Periodic checks: a state past the bound (or non-finite) stays so under a growing map,
-  // so checking every 64 steps and at the end finds every divergence on the fast path; the
-  // exact first sample is searched only then.
-  constexpr Eigen::Index kCheckEvery = Full ? 1 : 64;
-  Eigen::Index written = loop.n_steps;
-  bool diverged = false;
-  for (Eigen::Index k = 0;; ++k) {
-    const double t = static_cast<double>(k) * loop.period;
-    runtime::Reference r;
-    if constexpr (Full) {
-      if (reads_rate) derivative(xdot, x, u_held, w_held, t);
-      for (int j = 0; j < n_fitted; ++j) {
-        const int s = fitted[j];
-        double v = ro.sensors.row(s).dot(x);
-        if (reads_rate) v += ro.sensor_rates.row(s).dot(xdot);
-        if (sig->noise.std[s] != 0.0) {
-          v += sig->noise.std[s] * detail::counter_normal(sig->noise.seed,
-                                                          static_cast<std::uint64_t>(k),
-                                                          static_cast<std::uint64_t>(s));
-        }
-        if (const double q = sig->quantization.step[s]; q != 0.0) v = q * std::round(v / q);
-        y.y[s] = v;
-      }
-      if (sig->reference.size() != 0) r.angle = sig->reference(k);
-      if (sig->reference_rate.size() != 0) r.rate = sig->reference_rate(k);
-      if (sig->reference_acceleration.size() != 0) {
-        r.acceleration = sig->reference_acceleration(k);
-      }
-      if (shapers[0]) {
-        double* parts[3] = {&r.angle, &r.rate, &r.acceleration};
-        for (int i = 0; i < 3; ++i) {
-          if (k == 0) shapers[i]->reset(*parts[i]);  // at rest at r_0 before the run
-          *parts[i] = shapers[i]->step(*parts[i]);
-        }
-      }
-    } else {
-      y.y[static_cast<int>(Sensor::HubAngle)] = x(i_theta);
-      y.y[static_cast<int>(Sensor::HubRate)] = x(i_rate);
-    }
-    if (k == 0) law.reset(y);
-    double u = law.step(y, r);
-    if constexpr (Full) {
-      if (!pending.empty()) {  // apply the command of delay_samples periods ago
-        std::swap(u, pending[next_pending]);
-        next_pending = (next_pending + 1) % pending.size();
-      }
-      u = std::clamp(u, -sig->actuator.saturation, sig->actuator.saturation);
-      if (std::isfinite(max_step)) u = std::clamp(u, u_last - max_step, u_last + max_step);
-      u_last = u;
-      if (out.measurements != nullptr) {
-        std::copy(y.y, y.y + runtime::kNumSensors, out.measurements + k * runtime::kNumSensors);
-      }
-    }
-    Eigen::Map<Vector>(out.states + k * n, n) = x;
-    Eigen::Map<Eigen::Matrix<double, kNumOutputs, 1>>(out.outputs + k * kNumOutputs) = C * x;
-    out.control[k] = u;
-    if (k == loop.n_steps) {
-      diverged = !within(x, loop.bound) || !std::isfinite(u);
-      break;
-    }
-    if constexpr (Full) {
-      u_held = u + (sig->torque_disturbance.size() != 0 ? sig->torque_disturbance(k) : 0.0);
-      w_held = sig->tip_force.size() != 0 ? sig->tip_force(k) : 0.0;
-      advance(x, u_held, w_held, t);
-    } else {
-      advance(x, u, 0.0, t);
-    }
-    if (k % kCheckEvery == 0 && !within(x, loop.bound)) {
-      written = k;
-      diverged = true;
-      break;
-    }
-  }
-  if (!diverged) return {};
-  return first_bad(out, n, written, loop.bound);
-}
-
-/// The law as the loop of N states runs it: itself, or for state feedback its fixed-size
-/// runtime form (the gain unrolled against the fixed-size state, as firmware would run it).
-template <int N, class Law>
-decltype(auto) sized(Law& law) {
-  if constexpr (N != Eigen::Dynamic && std::is_same_v<Law, StateFeedbackController>) {
-    return runtime::StateFeedback<N>(law.gain());
-  } else {
-    return (law);
-  }
-}
-
-/// run_loop() with the controller dispatched once, outside the loop: the one visit of the
-/// law list that the loop needs.
-template <int N, bool Full, class Advance, class Derivative>
-Bad dispatch(const Loop& loop, Controller& active, const Eigen::Ref<const Eigen::VectorXd>& x0,
-             Advance&& advance, Derivative&& derivative, const detail::TrajectoryView& out) {
-  return std::visit(
-      [&](auto& law) {
-        auto&& runnable = sized<N>(law);
-        return run_loop<N, Full>(loop, runnable, x0, advance, derivative, out);
-      },
-      active);
-}
-
-/// Whether the fast path may run on the AVX2 kernel (a test switch: both give the same bits).
-std::atomic<bool> avx2_kernel_allowed{true};
-
-#if FLEXARM_HAS_AVX2_KERNEL
-/// run_loop<N, false> on the AVX2 kernel (step_kernel.hpp): the same loop, sample for sample
-/// and bit for bit, with the state kept in registers between the stores of its rows.
-template <int N, class Law>
-FLEXARM_AVX2 Bad run_avx2(const Loop& loop, const detail::Avx2StepKernel<N>& kernel, Law& law,
-                          const Eigen::Ref<const Eigen::VectorXd>& x0,
-                          const detail::TrajectoryView& out) {
-  using Kernel = detail::Avx2StepKernel<N>;
-  const ReadOut& ro = *loop.read_out;
-  const int i_theta = ro.hub_angle, i_rate = ro.hub_rate;
-  // in locals: the stores through the trajectory's pointers could otherwise alias them
-  double* const states = out.states;
-  double* const outputs = out.outputs;
-  double* const control = out.control;
-  const Eigen::Index n_steps = loop.n_steps;
-  const double bound = loop.bound;
-  typename Kernel::State x = Kernel::load(x0.data());
-  runtime::Measurement y;
-  const bool full_state = law.needs().full_state;
-  if (full_state) y.n_states = N;
-  Eigen::Index written = n_steps;
-  bool diverged = false;
-  for (Eigen::Index k = 0;; ++k) {
-    double* row = states + k * N;  // x_k, stored first: the sensors read it from there
-    Kernel::store(x, row);
-    y.y[static_cast<int>(Sensor::HubAngle)] = i_theta == 0 ? Kernel::first(x) : row[i_theta];
-    y.y[static_cast<int>(Sensor::HubRate)] = row[i_rate];
-    if (full_state) y.x = row;
-    if (k == 0) law.reset(y);
-    const double u = law.step(y, runtime::Reference{});
-    kernel.outputs(x, outputs + k * kNumOutputs);
-    control[k] = u;
-    if (k == n_steps) {
-      diverged = !Kernel::within(x, bound) || !std::isfinite(u);
-      break;
-    }
-    kernel.advance(x, u);
-    if (k % 64 == 0 && !Kernel::within(x, bound)) {  // as in run_loop
-      written = k;
-      diverged = true;
-      break;
-    }
-  }
-  if (!diverged) return {};
-  return first_bad(out, N, written, loop.bound);
-}
-#endif
-
-/// The fast path: a linear plant on the precomputed RK4 step map x+ = P x + G u
-/// (docs/theory.md, Eq. (5.1)), N states fixed at compile time; on the AVX2 kernel where the
-/// CPU has it.
-template <int N>
-Bad run_step_map(const Loop& loop, const StepMap& map, Controller& active,
-                 const Eigen::Ref<const Eigen::VectorXd>& x0, const detail::TrajectoryView& out) {
-#if FLEXARM_HAS_AVX2_KERNEL
-  if constexpr (N != Eigen::Dynamic) {
-    if (detail::avx2_kernel_available() && avx2_kernel_allowed.load(std::memory_order_relaxed)) {
-      const detail::Avx2StepKernel<N> kernel(map.P, map.G, loop.read_out->outputs);
-      return std::visit(
-          [&](auto& law) {
-            auto&& runnable = sized<N>(law);
-            return run_avx2<N>(loop, kernel, runnable, x0, out);
-          },
-          active);
-    }
-  }
-#endif
-  using Vector = Eigen::Matrix<double, N, 1>;
-  const Eigen::Matrix<double, N, N> P = map.P;
-  const Vector G = map.G;
-  Vector next(x0.size());
-  auto advance = [&](Vector& x, double u, double, double) {
-    next.noalias() = P * x;
-    x = next + G * u;
-  };
-  auto no_derivative = [](Vector&, const Vector&, double, double, double) {};
-  return dispatch<N, false>(loop, active, x0, advance, no_derivative, out);
-}
-
-/// `run(std::integral_constant<int, N>{})` with N the state count fixed at compile time for
-/// 1..10 modes (4..22 states); Eigen::Dynamic for anything else.
-template <class Run>
-Bad with_fixed_size(Eigen::Index n_states, Run&& run) {
-  switch (n_states) {
-    case 4:
-      return run(std::integral_constant<int, 4>{});
-    case 6:
-      return run(std::integral_constant<int, 6>{});
-    case 8:
-      return run(std::integral_constant<int, 8>{});
-    case 10:
-      return run(std::integral_constant<int, 10>{});
-    case 12:
-      return run(std::integral_constant<int, 12>{});
-    case 14:
-      return run(std::integral_constant<int, 14>{});
-    case 16:
-      return run(std::integral_constant<int, 16>{});
-    case 18:
-      return run(std::integral_constant<int, 18>{});
-    case 20:
-      return run(std::integral_constant<int, 20>{});
-    case 22:
-      return run(std::integral_constant<int, 22>{});
-    default:
-      return run(std::integral_constant<int, Eigen::Dynamic>{});
-  }
-}
-
-Bad run_fast(const Loop& loop, const StepMap& map, Controller& active,
-             const Eigen::Ref<const Eigen::VectorXd>& x0, const detail::TrajectoryView& out) {
-  return with_fixed_size(x0.size(), [&](auto size) {
-    return run_step_map<decltype(size)::value>(loop, map, active, x0, out);
-  });
 }
 
 /// x' of the plant, for the accelerometer.
@@ -445,8 +137,7 @@ Bad run_full(const Loop& loop, const Plant& plant, const SimulationOptions& opti
                                    : rk4_step_map(linear->A, linear->e, map->h, map->substeps).G;
     Eigen::VectorXd next(x0.size());
     auto advance = [&](Eigen::VectorXd& x, double u, double w, double) {
-      next.noalias() = map->P * x;
-      x = next + map->G * u;
+      detail::step_any_size(map->P, map->G, x, u, next);  // the fast path's bits
       if (w != 0.0) x += Gw * w;
     };
     return dispatch<Eigen::Dynamic, true>(loop, active, x0, advance, derivative, out);
@@ -507,11 +198,20 @@ Eigen::Index sample_count(const SimulationOptions& options) {
   return static_cast<Eigen::Index>(std::llround(options.duration_s * options.rate_hz)) + 1;
 }
 
-namespace detail {
-
-void allow_avx2_kernel(bool allowed) noexcept {
-  avx2_kernel_allowed.store(allowed, std::memory_order_relaxed);
+const Eigen::VectorXd& sample_times(double rate_hz, Eigen::Index samples) {
+  detail::require_positive("rate_hz", rate_hz);
+  detail::require(samples >= 1, "samples", "an integer >= 1", static_cast<double>(samples));
+  thread_local Eigen::VectorXd times;
+  thread_local double times_rate = 0.0;
+  if (times_rate != rate_hz || times.size() != samples) {
+    times.resize(samples);
+    for (Eigen::Index k = 0; k < samples; ++k) times(k) = static_cast<double>(k) / rate_hz;
+    times_rate = rate_hz;
+  }
+  return times;
 }
+
+namespace detail {
 
 RunEnd run_into(const Plant& plant, const Controller& controller,
                 const Eigen::Ref<const Eigen::VectorXd>& x0, const SimulationOptions& options,
@@ -565,7 +265,7 @@ RunEnd run_into(const Plant& plant, const Controller& controller,
   Controller active = controller;
   Bad bad;
   if (paper_loop && linear != nullptr) {
-    bad = run_fast(loop, *map, active, x0, out);
+    bad = detail::run_fast(loop, *map, active, x0, out);
   } else if (paper_loop) {
     bad = with_fixed_size(nx, [&](auto size) {
       return run_general_rk4<decltype(size)::value>(loop, std::get<GeneralPlant>(plant),
@@ -605,10 +305,7 @@ SimulationResult simulate(const Plant& plant, const Controller& controller,
                           const SimulationOptions& options, const Signals& signals) {
   const Eigen::Index samples = sample_count(options);
   SimulationResult result;
-  result.time.resize(samples);
-  for (Eigen::Index k = 0; k < samples; ++k) {
-    result.time(k) = static_cast<double>(k) / options.rate_hz;
-  }
+  result.time = sample_times(options.rate_hz, samples);
   result.states.resize(samples, plant_states(plant));
   result.control.resize(samples);
   result.outputs.resize(samples, kNumOutputs);
