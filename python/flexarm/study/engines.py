@@ -1,9 +1,11 @@
 """The engines that run a study's chunks: ``local`` (the C++ batch on all cores of this
 machine) and ``dask`` (dask.distributed: a LocalCluster, or an existing cluster by address).
 
-Both run the same :func:`flexarm.study.runner.run_chunk` on the same chunks of run ids and
-parameters, so they give bitwise the same metrics for the same study (the C++ results do not
-depend on the thread or the process that computes them).
+Both run the same chunks of run ids and parameters through the same
+:func:`flexarm.study.runner.prepare_chunk` and :func:`~flexarm.study.runner.simulate_chunk`
+(``run_chunk`` on a Dask worker; the local engine overlaps one chunk's build with the batch
+of the one before), so they give bitwise the same metrics for the same study (the C++
+results do not depend on the thread or the process that computes them).
 """
 
 from __future__ import annotations
