@@ -1,9 +1,11 @@
 """The engines that run a study's chunks: ``local`` (the C++ batch on all cores of this
 machine) and ``dask`` (dask.distributed: a LocalCluster, or an existing cluster by address).
 
-Both run the same :func:`flexarm.study.runner.run_chunk` on the same chunks of run ids and
-parameters, so they give bitwise the same metrics for the same study (the C++ results do not
-depend on the thread or the process that computes them).
+Both run the same chunks of run ids and parameters through the same
+:func:`flexarm.study.runner.prepare_chunk` and :func:`~flexarm.study.runner.simulate_chunk`
+(``run_chunk`` on a Dask worker; the local engine overlaps one chunk's build with the batch
+of the one before), so they give bitwise the same metrics for the same study (the C++
+results do not depend on the thread or the process that computes them).
 """
 
 from __future__ import annotations
@@ -11,12 +13,13 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Iterator
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from flexarm.exceptions import FlexarmError
-from flexarm.study.runner import Chunk, run_chunk
+from flexarm.study.runner import Chunk, prepare_chunk, run_chunk, simulate_chunk
 from flexarm.study.spec import StudySpec
 
 __all__ = ["CHUNK", "ENGINES", "chunks", "run_study"]
@@ -48,24 +51,19 @@ def _args(spec: StudySpec) -> tuple[Any, ...]:
 
 
 def _local(spec: StudySpec, progress: Progress, threads: int) -> list[dict[str, np.ndarray]]:
-    from flexarm.simulation import call_interruptibly
+    """The chunks in order, the Python build of each (:func:`prepare_chunk`) overlapping the
+    C++ batch of the one before."""
+    from flexarm.simulation import pipelined
 
     parts, done = [], 0
-    for chunk in chunks(spec, CHUNK):
-        parts.append(
-            call_interruptibly(
-                "study",
-                run_chunk,
-                spec.data,
-                spec.source,
-                spec.controllers,
-                spec.parameters,
-                chunk,
-                threads,
-                quiet=True,
-            )
-        )
-        done += len(chunk.run_id)
+    for _, part in pipelined(
+        "study",
+        partial(prepare_chunk, *_args(spec)),
+        partial(simulate_chunk, threads=threads),
+        chunks(spec, CHUNK),
+    ):
+        parts.append(part)
+        done += len(part["run_id"])
         progress(done, spec.size)
     return parts
 
