@@ -1,5 +1,7 @@
-"""Parameter sweeps: a grid of scenario overrides, simulated in one C++ batch on all cores,
-with the metrics of every point computed on the stacked trajectories at once.
+"""Parameter sweeps: a grid of scenario overrides, simulated in C++ batches on all cores that
+compute every point's metrics inside the batch (settling times, peaks, RMS and the PSD at the
+open-loop modal peaks) and return no trajectories; only the open-loop reference runs, one per
+distinct model and x0, return theirs (their whole spectrum gives the peaks).
 
 A sweep file is a scenario file with a [sweep] table::
 
@@ -24,12 +26,11 @@ from typing import Any
 import numpy as np
 
 from flexarm import _core, controllers
-from flexarm.analysis.metrics import settling_batch
-from flexarm.analysis.psd import Spectrum, psd, psd_at, psd_peaks, reduction_db
+from flexarm.analysis.psd import psd, psd_peaks, welch_bins
 from flexarm.config import Scenario, read_toml, scenario_from_mapping, short_repr
 from flexarm.exceptions import FlexarmError, ScenarioError
 from flexarm.schema import check_choice, check_number
-from flexarm.simulation import call_interruptibly, make_controller, options
+from flexarm.simulation import call_interruptibly, make_controller, options, pipelined
 
 __all__ = ["SweepSpec", "load_sweep", "run_sweep"]
 
@@ -161,13 +162,12 @@ def _check_size(base: Scenario, grid: Mapping[str, list[float]]) -> None:
 
 
 def _chunk_size(spec: SweepSpec) -> int:
-    """Points per C++ batch: CHUNK, or fewer so that the batch's trajectories (counted as the
-    C++ check counts them, with the states of the largest model in the grid) fit the memory
-    limit."""
+    """Points per C++ batch: CHUNK, or fewer so that the trajectories a chunk may hold (its
+    open-loop references, at most one a point, counted as the C++ check counts them, with
+    the states of the largest model in the grid) fit the memory limit."""
     n_modes = max([spec.base.n_modes, *map(int, spec.grid.get("model.n_modes", []))])
     samples = spec.base.duration_s * spec.base.rate_hz + 1
     per_point = _LIMITS.trajectory_bytes(samples, 2 * (n_modes + 1))
-    # each point may bring its open-loop reference run into the same batch
     return max(1, min(CHUNK, int(_LIMITS.MAX_TRAJECTORY_BYTES // (2 * per_point))))
 
 
@@ -230,60 +230,127 @@ def _build(spec: SweepSpec, points: list[dict[str, float]], requested: set[Any])
     return _Batch(points, rows, items, index, references)
 
 
-def _finish(
-    spec: SweepSpec,
-    batch: _Batch,
-    result: dict[str, Any],
-    open_loop: dict[tuple[float, ...], tuple[Spectrum, np.ndarray]],
-) -> list[dict[str, Any]]:
-    """The chunk's rows with the metrics of its simulated batch (``open_loop``: the spectrum
-    and peaks of each reference so far; this chunk's are added)."""
+@dataclass(frozen=True)
+class _Reference:
+    """An open-loop reference run: its modal peaks (Hz), their Welch bins and its density
+    there (what reduction_db() reads of its spectrum)."""
+
+    peaks: np.ndarray
+    bins: np.ndarray
+    density: np.ndarray
+
+
+def _welch(spec: SweepSpec, frequencies_hz: np.ndarray) -> tuple[int, int, np.ndarray]:
+    """welch_bins() for the sweep's runs and its analysis settings."""
+    a = spec.base.tables.analysis
+    samples = round(spec.base.duration_s * spec.base.rate_hz) + 1
+    return welch_bins(samples, spec.base.rate_hz, frequencies_hz, a.psd_segment_s, a.psd_overlap)
+
+
+def _reference_spectra(
+    spec: SweepSpec, batch: _Batch, open_loop: dict[tuple[float, ...], _Reference], threads: int
+) -> None:
+    """Simulate the chunk's new open-loop references (their trajectories: the whole Welch
+    spectrum gives the modal peaks) and add each one to ``open_loop``."""
+    if not batch.references:
+        return
     analysis = spec.base.tables.analysis
-    rate, segment, overlap = spec.base.rate_hz, analysis.psd_segment_s, analysis.psd_overlap
-    t, control, errors = result["time"], result["control"], result["errors"]
-    # each signal as its own (B, S) array: the passes below read a quarter of the memory
-    outputs = result["outputs"]
-    theta, tip = np.ascontiguousarray(outputs[:, :, 0]), np.ascontiguousarray(outputs[:, :, 2])
-    for key, reference in batch.references.items():
-        # the whole spectrum, for its peaks (a failed run's NaN rows: zeros, no peaks)
-        ref = psd(np.nan_to_num(tip[reference]), rate, segment, overlap)
-        n_modes = len(batch.items[reference][2]) // 2 - 1
-        open_loop[key] = (ref, psd_peaks(ref, max_peaks=n_modes))
-    band, window = analysis.settling_band, analysis.steady_window
-    theta_ts, theta_ss, _ = settling_batch(t, theta, band, window)
-    tip_ts, _, _ = settling_batch(t, tip, band, window)
-    tip_peak = np.abs(tip).max(axis=1)
-    u_max, u_rms = np.abs(control).max(axis=1), np.sqrt(np.mean(control**2, axis=1))
-    # each point's reductions at its reference's peaks: its PSD in those bins only
-    ran: dict[tuple[float, ...], list[int]] = {}
-    for point, row, i in zip(batch.points, batch.rows, batch.index, strict=True):
-        if i is not None and errors[i] is not None:
-            row["error"] = errors[i]
-        if row["error"] is None and i is not None:
-            ran.setdefault(_open_loop_key(point), []).append(i)
-    reductions: dict[int, np.ndarray] = {}
-    finite = np.isfinite(tip).all(axis=1)  # as every run that completed is
-    for key, ran_items in ran.items():
-        ref, peaks = open_loop[key]
-        rows_ok = [i for i in ran_items if finite[i]]
-        closed = psd_at(tip[rows_ok], rate, peaks, segment, overlap)
-        reductions.update(zip(rows_ok, reduction_db(ref, closed, peaks), strict=True))
-    for row, i in zip(batch.rows, batch.index, strict=True):
-        if row["error"] is not None or i is None:
+    keys = list(batch.references)
+    items = [batch.items[batch.references[key]] for key in keys]
+    result = call_interruptibly(
+        "sweep", _core.simulate_batch, items, quiet=True, **options(spec.base), threads=threads
+    )
+    for key, item, w in zip(keys, items, result["outputs"][:, :, 2], strict=True):
+        # a failed run's NaN rows: zeros, no peaks
+        ref = psd(np.nan_to_num(w), spec.base.rate_hz, analysis.psd_segment_s, analysis.psd_overlap)
+        peaks = psd_peaks(ref, max_peaks=len(item[2]) // 2 - 1)
+        _, _, bins = _welch(spec, peaks)
+        density = np.array([ref.at(f) for f in peaks])
+        open_loop[key] = _Reference(peaks, bins, density)
+
+
+@dataclass(frozen=True)
+class _Points:
+    """A chunk's points ready for the C++ batch: those with a scenario (row, batch item,
+    reference) and each one's PSD bins (-1: none)."""
+
+    batch: _Batch
+    ran: list[tuple[dict[str, Any], int, _Reference]]
+    bins: np.ndarray
+
+
+def _prepare(
+    spec: SweepSpec,
+    chunk: list[dict[str, float]],
+    requested: set[tuple[float, ...]],
+    open_loop: dict[tuple[float, ...], _Reference],
+    threads: int,
+) -> _Points:
+    """A chunk's scenarios and items (Python), its new open-loop references (a small C++
+    batch) and the bins each point's PSD is wanted in."""
+    batch = _build(spec, chunk, requested)
+    _reference_spectra(spec, batch, open_loop, threads)
+    ran = [
+        (row, i, open_loop[_open_loop_key(point)])
+        for row, i, point in zip(batch.rows, batch.index, batch.points, strict=True)
+        if i is not None
+    ]
+    bins = np.full((len(ran), max([1, *(ref.peaks.size for _, _, ref in ran)])), -1, np.int32)
+    for j, (_, _, ref) in enumerate(ran):
+        bins[j, : ref.bins.size] = ref.bins
+    return _Points(batch, ran, bins)
+
+
+def _simulate(spec: SweepSpec, points: _Points, threads: int) -> dict[str, Any] | None:
+    """The points in one C++ batch that computes their metrics (settling times, peaks, RMS
+    and each one's PSD in its bins) and returns no trajectories."""
+    if not points.ran:
+        return None
+    analysis = spec.base.tables.analysis
+    nperseg, noverlap, _ = _welch(spec, np.zeros(0))
+    result: dict[str, Any] = _core.simulate_batch_metrics(
+        [points.batch.items[i] for _, i, _ in points.ran],
+        np.zeros(len(points.ran)),
+        **options(spec.base),
+        threads=threads,
+        settling_band=analysis.settling_band,
+        steady_window=analysis.steady_window,
+        hub_angle=True,
+        psd_bins=points.bins,
+        psd_segment=nperseg,
+        psd_overlap=noverlap,
+    )
+    return result
+
+
+def _rows(points: _Points, m: dict[str, Any] | None) -> list[dict[str, Any]]:
+    """The chunk's rows with the metrics of its batch."""
+    if m is None:
+        return points.batch.rows
+    columns = {
+        "hub_angle_settling_time_s": m["hub_angle_settling_time_s"].tolist(),
+        "hub_angle_steady_state": m["hub_angle_steady_state"].tolist(),
+        "tip_deflection_settling_time_s": m["settling_time_s"].tolist(),
+        "tip_deflection_peak_abs": m["tip_peak"].tolist(),
+        "control_max_abs": m["torque_peak"].tolist(),
+        "control_rms": m["control_rms"].tolist(),
+    }
+    # reductions, as reduction_db(): 10 log10 of open over closed density at each peak
+    open_density = np.full(points.bins.shape, np.nan)
+    for j, (_, _, ref) in enumerate(points.ran):
+        open_density[j, : ref.density.size] = ref.density
+    with np.errstate(invalid="ignore"):
+        reductions = 10.0 * np.log10(open_density / np.maximum(m["psd"], np.finfo(float).tiny))
+    settling = ("hub_angle_settling_time_s", "tip_deflection_settling_time_s")
+    for j, (row, _, ref) in enumerate(points.ran):
+        if m["errors"][j] is not None:
+            row["error"] = m["errors"][j]
             continue
-        row.update(
-            {
-                "hub_angle_settling_time_s": _nan_to_none(theta_ts[i]),
-                "hub_angle_steady_state": float(theta_ss[i]),
-                "tip_deflection_settling_time_s": _nan_to_none(tip_ts[i]),
-                "tip_deflection_peak_abs": float(tip_peak[i]),
-                "control_max_abs": float(u_max[i]),
-                "control_rms": float(u_rms[i]),
-            }
-        )
-        for m, r in enumerate(reductions.get(i, ()), start=1):
-            row[f"reduction_db_mode{m}"] = float(r)
-    return batch.rows
+        for name, values in columns.items():
+            row[name] = _nan_to_none(values[j]) if name in settling else values[j]
+        for mode in range(ref.peaks.size):
+            row[f"reduction_db_mode{mode + 1}"] = float(reductions[j, mode])
+    return points.batch.rows
 
 
 def run_sweep(
@@ -295,25 +362,23 @@ def run_sweep(
     of METRIC_COLUMNS, reduction_db_mode<i> at the open-loop modal peaks and ``error`` (None,
     or why the point could not be run).
 
-    The points go in chunks, one C++ batch each. (Overlapping a chunk's metrics with the
-    next one's batch, as the study's local engine does, gained next to nothing on 2 cores,
-    both streaming the trajectories through memory, and would double the memory held.)"""
+    The points go in chunks: a chunk's scenarios and its new open-loop references (with
+    trajectories, for their spectra's peaks) are prepared while the previous chunk's points
+    run in one C++ batch that returns only their metrics (``_core.simulate_batch_metrics``,
+    without the GIL; ``flexarm.simulation.pipelined``)."""
     points = spec.points()
     chunk_size = _chunk_size(spec)
     requested: set[tuple[float, ...]] = set()
-    open_loop: dict[tuple[float, ...], tuple[Spectrum, np.ndarray]] = {}
+    open_loop: dict[tuple[float, ...], _Reference] = {}
+    chunks = iter(lambda: list(itertools.islice(points, chunk_size)), [])
     rows: list[dict[str, Any]] = []
-    while chunk := list(itertools.islice(points, chunk_size)):
-        batch = _build(spec, chunk, requested)
-        result = call_interruptibly(
-            "sweep",
-            _core.simulate_batch,
-            batch.items,
-            quiet=True,
-            **options(spec.base),
-            threads=threads,
-        )
-        rows.extend(_finish(spec, batch, result, open_loop))
+    for prepared, result in pipelined(
+        "sweep",
+        lambda chunk: _prepare(spec, chunk, requested, open_loop, threads),
+        lambda prepared: _simulate(spec, prepared, threads),
+        chunks,
+    ):
+        rows.extend(_rows(prepared, result))
         progress(len(rows), spec.size)
     return rows
 

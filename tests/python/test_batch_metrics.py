@@ -107,3 +107,53 @@ def test_bad_input_names_the_parameter():
         _core.simulate_batch_metrics(items, np.zeros(2))
     with pytest.raises(InvalidParameterError, match="settling_band"):
         _core.simulate_batch_metrics(items, np.zeros(1), settling_band=1.5)
+
+
+def test_sweep_metrics_equal_numpy_and_scipy_on_the_trajectories():
+    """The hub angle's settling and steady state, the control RMS and Welch's PSD in a few
+    bins, as a sweep reads them: against settling_batch, numpy and scipy.signal.welch."""
+    from scipy import signal
+
+    items = _items()
+    rate, segment, overlap = 1000.0, 500, 250
+    # per run two bins (13 Hz and 37 Hz at 2 Hz a bin), one run with one, one with none
+    bins = np.tile([6, 18], (len(items), 1)).astype(np.int32)
+    bins[1, 1] = -1
+    bins[2, :] = -1
+    m = _core.simulate_batch_metrics(
+        items,
+        np.zeros(len(items)),
+        duration_s=1.0,
+        divergence_factor=_core.DIVERGENCE_FACTOR,
+        hub_angle=True,
+        psd_bins=bins,
+        psd_segment=segment,
+        psd_overlap=overlap,
+    )
+    full = _core.simulate_batch(items, duration_s=1.0, divergence_factor=_core.DIVERGENCE_FACTOR)
+    t, u = full["time"], full["control"]
+    theta, w = full["outputs"][:, :, 0], full["outputs"][:, :, 2]
+    ok = np.array([k is None for k in full["error_kinds"]])
+    ts, ss, settled = settling_batch(t, theta[ok], 0.02, 0.05)
+    np.testing.assert_allclose(
+        m["hub_angle_settling_time_s"][ok], np.where(settled, ts, np.nan), rtol=1e-12
+    )
+    np.testing.assert_allclose(m["hub_angle_steady_state"][ok], ss, rtol=1e-12, atol=1e-18)
+    rms = np.sqrt(np.mean(u[ok] ** 2, axis=1))
+    np.testing.assert_allclose(m["control_rms"][ok], rms, rtol=1e-12)
+    f, p = signal.welch(
+        w[ok], fs=rate, window="hann", nperseg=segment, noverlap=overlap, detrend="constant"
+    )
+    assert f[6] == 12.0 and f[18] == 36.0
+    for row, i in enumerate(np.flatnonzero(ok)):
+        for b in range(2):
+            k = bins[i, b]
+            if k < 0:
+                assert np.isnan(m["psd"][i, b])
+            else:
+                assert m["psd"][i, b] == pytest.approx(p[row, k], rel=1e-9)
+    assert np.all(np.isnan(m["psd"][~ok]))
+    with pytest.raises(InvalidParameterError, match="spectral bin"):
+        _core.simulate_batch_metrics(
+            items[:1], np.zeros(1), psd_bins=np.array([[400]], np.int32), psd_segment=500
+        )

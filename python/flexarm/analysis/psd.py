@@ -9,7 +9,7 @@ from scipy import signal
 
 from flexarm.exceptions import InvalidParameterError
 
-__all__ = ["Spectrum", "psd", "psd_at", "psd_peaks", "reduction_db"]
+__all__ = ["Spectrum", "psd", "psd_at", "psd_peaks", "reduction_db", "welch_bins"]
 
 
 @dataclass(frozen=True)
@@ -43,9 +43,34 @@ def _welch_segments(
         raise InvalidParameterError(f"segment_s must be finite and > 0, got {segment_s}")
     if not 0.0 <= overlap < 1.0:
         raise InvalidParameterError(f"overlap must be in [0, 1), got {overlap}")
-    nperseg = min(x.shape[-1], max(8, round(segment_s * rate_hz)))
-    noverlap = min(nperseg - 1, round(overlap * nperseg))
+    nperseg, noverlap = _layout(x.shape[-1], rate_hz, segment_s, overlap)
     return x, nperseg, noverlap
+
+
+def _layout(samples: int, rate_hz: float, segment_s: float, overlap: float) -> tuple[int, int]:
+    """Welch's segment and overlap in samples for signals of ``samples`` samples."""
+    nperseg = min(samples, max(8, round(segment_s * rate_hz)))
+    return nperseg, min(nperseg - 1, round(overlap * nperseg))
+
+
+def welch_bins(
+    samples: int,
+    rate_hz: float,
+    frequencies_hz: np.ndarray,
+    segment_s: float = 1.0,
+    overlap: float = 0.5,
+) -> tuple[int, int, np.ndarray]:
+    """How :func:`psd` and :func:`psd_at` cut signals of ``samples`` samples, and the bin
+    nearest to each frequency: what ``_core.simulate_batch_metrics(psd_bins=...)`` reads.
+
+    Returns
+    -------
+    (nperseg, noverlap, bins): the segment and overlap, samples; the bins (P,) of
+    ``frequencies_hz`` (bin k is frequency k rate_hz / nperseg).
+    """
+    nperseg, noverlap = _layout(samples, rate_hz, segment_s, overlap)
+    grid = np.fft.rfftfreq(nperseg, 1.0 / rate_hz)
+    return nperseg, noverlap, _nearest(grid, np.asarray(frequencies_hz, dtype=float))
 
 
 def psd(x: np.ndarray, rate_hz: float, segment_s: float = 1.0, overlap: float = 0.5) -> Spectrum:
