@@ -48,6 +48,12 @@ else()
 endif()
 
 include(cmake/FlexarmWarnings.cmake)
+# No multiply-add fused by the compiler in flexarm's own code: where the target has FMA (aarch64,
+# -march=native) GCC would otherwise fuse some of the step's products and sums and not others,
+# and the portable and AVX2 step kernels would no longer give the same bits (step_kernel.hpp).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+endif()
 add_subdirectory(cpp)
 
 if(FLEXARM_BUILD_PYTHON)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bindings.hpp"
+#include "flexarm/core/error.hpp"
 #include "flexarm/sim/batch_metrics.hpp"
 
 namespace py = pybind11;
@@ -18,6 +19,28 @@ namespace {
 
 /// simulate_batch_metrics()'s status codes, in the order of BatchStatus::Kind.
 constexpr const char* kStatusNames[] = {"ok", "invalid", "numerical", "other", "divergent"};
+
+/// psd_bins as the C++ batch reads them: a 2-D array of integers (not floats: a bin is an
+/// index), each -1 or a bin; the range against the segment is checked in C++.
+Eigen::MatrixXi as_bins(const py::object& value) {
+  const py::array array = py::array::ensure(value);
+  if (!array || array.ndim() != 2 || (array.dtype().kind() != 'i' && array.dtype().kind() != 'u')) {
+    throw InvalidArgument("psd_bins must be a 2-D array of integers (one row per batch item)");
+  }
+  const auto wide = array.cast<py::array_t<long long, py::array::c_style | py::array::forcecast>>();
+  Eigen::MatrixXi bins(wide.shape(0), wide.shape(1));
+  const auto view = wide.unchecked<2>();
+  for (py::ssize_t r = 0; r < wide.shape(0); ++r) {
+    for (py::ssize_t c = 0; c < wide.shape(1); ++c) {
+      const long long k = view(r, c);
+      if (k < -1 || k > (1LL << 30)) {
+        detail::require(false, "psd_bins entry", "-1 (none) or a bin >= 0", static_cast<double>(k));
+      }
+      bins(r, c) = static_cast<int>(k);
+    }
+  }
+  return bins;
+}
 
 }  // namespace
 
@@ -30,8 +53,7 @@ void bind_batch_metrics(py::module_& m) {
          double rate_hz, double duration_s, long long substeps, const std::string& integrator,
          double rtol, double atol, const std::string& method, long max_steps, int threads,
          double divergence_factor, double settling_band, double steady_window, bool hub_angle,
-         const std::optional<Eigen::MatrixXi>& psd_bins, long long psd_segment,
-         long long psd_overlap) {
+         const py::object& psd_bins, long long psd_segment, long long psd_overlap) {
         BatchInput input = parse_batch_items(items);
         // only a few trajectories per thread are held at once, whatever the batch size
         const double held = std::min<double>(64.0, std::max<std::size_t>(1, input.items.size()));
@@ -41,9 +63,11 @@ void bind_batch_metrics(py::module_& m) {
         const MetricOptions metric_options{settling_band, steady_window, hub_angle};
         std::optional<SpectralBins> spectral;
         Eigen::MatrixXd density;
-        if (psd_bins) {
+        if (!psd_bins.is_none()) {
           spectral = SpectralBins{static_cast<Eigen::Index>(psd_segment),
-                                  static_cast<Eigen::Index>(psd_overlap), *psd_bins};
+                                  static_cast<Eigen::Index>(psd_overlap), as_bins(psd_bins)};
+        } else if (psd_segment != 0 || psd_overlap != 0) {
+          throw InvalidArgument("psd_segment and psd_overlap need psd_bins");
         }
         std::vector<BatchStatus> statuses;
         std::vector<RunMetrics> metrics;

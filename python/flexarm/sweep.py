@@ -260,8 +260,12 @@ def _reference_spectra(
     result = call_interruptibly(
         "sweep", _core.simulate_batch, items, quiet=True, **options(spec.base), threads=threads
     )
-    for key, item, w in zip(keys, items, result["outputs"][:, :, 2], strict=True):
-        # a failed run's NaN rows: zeros, no peaks
+    for key, item, w, error in zip(
+        keys, items, result["outputs"][:, :, 2], result["errors"], strict=True
+    ):
+        if error is not None:  # no spectrum to measure against: its points get no reductions
+            open_loop[key] = _Reference(np.zeros(0), np.zeros(0, np.int32), np.zeros(0))
+            continue
         ref = psd(np.nan_to_num(w), spec.base.rate_hz, analysis.psd_segment_s, analysis.psd_overlap)
         peaks = psd_peaks(ref, max_peaks=len(item[2]) // 2 - 1)
         _, _, bins = _welch(spec, peaks)

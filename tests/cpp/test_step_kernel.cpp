@@ -49,9 +49,14 @@ void expect_kernel_step(const Kernel& kernel, const double* v, double u, const d
                         const std::string& what) {
   auto state = Kernel::load(v);
   kernel.advance(state, u);
-  double got[N + 2], y[4] = {};
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  double got[N + 2], y[4] = {nan, nan, nan, nan};
+  std::fill(got, got + N + 2, nan);
   Kernel::store_state(state, got);
   Kernel::store_carried(state, y);
+  // store_state writes the N states only, store_carried outputs 2 and 3 only
+  EXPECT_TRUE(std::isnan(got[N]) && std::isnan(got[N + 1])) << what;
+  EXPECT_TRUE(std::isnan(y[0]) && std::isnan(y[1])) << what;
   got[N] = y[2];
   got[N + 1] = y[3];
   EXPECT_TRUE(same_bits(got, expected, N + 2)) << what;
@@ -93,6 +98,17 @@ void expect_step_is_written_out(std::mt19937_64& rng) {
     }
 #endif
   }
+  double carried_nan[R];  // a NaN among the carried outputs is not a state: within() holds
+  std::fill(carried_nan, carried_nan + R, 1.0);
+  carried_nan[N] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(flexarm::detail::PortableStepKernel<N>::within(
+      flexarm::detail::PortableStepKernel<N>::load(carried_nan), 10.0));
+#if FLEXARM_HAS_AVX2_KERNEL
+  if (flexarm::detail::avx2_kernel_available()) {
+    EXPECT_TRUE(flexarm::detail::Avx2StepKernel<N>::within(
+        flexarm::detail::Avx2StepKernel<N>::load(carried_nan), 10.0));
+  }
+#endif
   double bad[R];
   std::fill(bad, bad + R, 1.0);
   bad[N - 1] = std::numeric_limits<double>::quiet_NaN();
@@ -134,7 +150,7 @@ std::vector<flexarm::Controller> laws(int nx) {
 
 TEST(StepKernel, SimulateGivesTheSameBitsWithAndWithoutIt) {
   if (!flexarm::detail::avx2_kernel_available()) GTEST_SKIP() << "no AVX2 kernel here";
-  for (int n_modes : {1, 2, 3, 4, 7, 10}) {
+  for (int n_modes = 1; n_modes <= 10; ++n_modes) {
     const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{n_modes});
     const int nx = m.n_states();
     Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nx);
@@ -184,10 +200,26 @@ TEST(StepKernel, DivergenceIsFoundAtTheSameSampleWithAndWithoutIt) {
   }
 }
 
-TEST(StepKernel, FastPathAgreesWithTheFullPathToRounding) {
+// The same states and controls bit for bit; for state feedback only to rounding where one
+// run has it in its fixed-size runtime form (u = -K x unrolled, `fixed_size_law`) and the other
+// in its dynamic form: the two sum K x in another order.
+void expect_same_run(const flexarm::SimulationResult& a, const flexarm::SimulationResult& b,
+                     const flexarm::Controller& law, bool fixed_size_law, const std::string& what) {
+  if (fixed_size_law && std::holds_alternative<flexarm::StateFeedbackController>(law)) {
+    EXPECT_LT((a.states - b.states).cwiseAbs().maxCoeff(), 1e-12 * a.states.cwiseAbs().maxCoeff())
+        << what;
+    return;
+  }
+  EXPECT_TRUE(same_bits(a.states.data(), b.states.data(), a.states.size())) << what;
+  EXPECT_TRUE(same_bits(a.control.data(), b.control.data(), a.control.size())) << what;
+}
+
+TEST(StepKernel, FastPathIsTheFullPathBitForBit) {
   // Fitting the sensors explicitly sends the same loop down the full path (dynamic sizes,
-  // the measurement model): the two must agree to rounding.
-  for (int n_modes : {2, 5, 10}) {
+  // the measurement model, step_any_size): the same step arithmetic, so the same states and
+  // controls; the tip outputs the fast path carries in its step agree with the full path's
+  // C x to rounding. 12 modes is past the kernels' sizes (run_any_size on both).
+  for (int n_modes : {2, 5, 10, 12}) {
     const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{n_modes});
     const int nx = m.n_states();
     Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nx);
@@ -195,22 +227,37 @@ TEST(StepKernel, FastPathAgreesWithTheFullPathToRounding) {
     flexarm::Signals full;
     full.sensors = flexarm::runtime::sensor_bit(flexarm::Sensor::HubAngle) |
                    flexarm::runtime::sensor_bit(flexarm::Sensor::HubRate);
-    const flexarm::SimulationOptions options{1000.0, 0.5, n_modes <= 2 ? 1 : 4};
+    const flexarm::SimulationOptions options{1000.0, 0.5, n_modes <= 2 ? 1 : 8};
     for (const auto& law : laws(nx)) {
       const auto fast = flexarm::simulate(m, law, x0, options);
       const auto slow = flexarm::simulate(m, law, x0, options, full);
-      ASSERT_EQ(slow.measurements.rows(), fast.states.rows());
-      const double scale = fast.states.cwiseAbs().maxCoeff();
-      EXPECT_LT((fast.states - slow.states).cwiseAbs().maxCoeff(), 1e-12 * scale)
-          << flexarm::controller_name(law) << ", n_modes = " << n_modes;
-      // the tip outputs the fast path carries in its step, against C x of the full path
+      const std::string what =
+          std::string(flexarm::controller_name(law)) + ", n_modes = " + std::to_string(n_modes);
+      expect_same_run(fast, slow, law, n_modes <= 10, what);
       EXPECT_LT((fast.outputs - slow.outputs).cwiseAbs().maxCoeff(),
                 1e-12 * fast.outputs.cwiseAbs().maxCoeff())
-          << flexarm::controller_name(law) << ", n_modes = " << n_modes;
-      EXPECT_LT((fast.control - slow.control).cwiseAbs().maxCoeff(),
-                1e-12 * std::max(1e-300, fast.control.cwiseAbs().maxCoeff()))
-          << flexarm::controller_name(law) << ", n_modes = " << n_modes;
+          << what;
     }
+  }
+}
+
+TEST(StepKernel, AReadOutWhoseHubRowsAreNotStatesRunsOffTheKernelWithItsBits) {
+  // The hub-angle output read in degrees: not a state, so no kernel; run_any_size steps the
+  // same arithmetic, so the states are the kernel's, and the outputs are C x.
+  const AmmModel m(flexarm::BeamParameters{}, flexarm::AmmOptions{2});
+  const flexarm::Plant amm{flexarm::make_plant(m)};
+  flexarm::LinearPlant degrees = flexarm::make_plant(m);
+  degrees.read_out.outputs.row(0) *= 180.0 / 3.14159265358979323846;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(6);
+  x0(1) = 1e-3;
+  const flexarm::SimulationOptions options{1000.0, 0.5, 1};
+  for (const auto& law : laws(6)) {
+    const auto kernel = flexarm::simulate(amm, law, x0, options);
+    const auto off = flexarm::simulate(flexarm::Plant{degrees}, law, x0, options);
+    const std::string what = flexarm::controller_name(law);
+    expect_same_run(off, kernel, law, true, what);
+    const Eigen::MatrixXd y = off.states * degrees.read_out.outputs.transpose();
+    EXPECT_LT((off.outputs - y).cwiseAbs().maxCoeff(), 1e-15 * y.cwiseAbs().maxCoeff()) << what;
   }
 }
 

@@ -116,7 +116,7 @@ def test_sweep_metrics_equal_numpy_and_scipy_on_the_trajectories():
 
     items = _items()
     rate, segment, overlap = 1000.0, 500, 250
-    # per run two bins (13 Hz and 37 Hz at 2 Hz a bin), one run with one, one with none
+    # per run two bins (12 Hz and 36 Hz at 2 Hz a bin), one run with one, one with none
     bins = np.tile([6, 18], (len(items), 1)).astype(np.int32)
     bins[1, 1] = -1
     bins[2, :] = -1
@@ -153,7 +153,61 @@ def test_sweep_metrics_equal_numpy_and_scipy_on_the_trajectories():
             else:
                 assert m["psd"][i, b] == pytest.approx(p[row, k], rel=1e-9)
     assert np.all(np.isnan(m["psd"][~ok]))
-    with pytest.raises(InvalidParameterError, match="spectral bin"):
+    with pytest.raises(InvalidParameterError, match=r"psd_bins\[0, 0\]"):
         _core.simulate_batch_metrics(
             items[:1], np.zeros(1), psd_bins=np.array([[400]], np.int32), psd_segment=500
+        )
+
+
+@pytest.mark.parametrize(
+    ("segment", "overlap", "bins"),
+    [
+        (500, 250, [0, 250]),  # DC and the Nyquist bin of an even segment (not doubled)
+        (1001, 0, [1, 500]),  # one segment, the whole run; an odd segment's top bin (doubled)
+        (333, 0, [7, 166]),  # odd, no overlap: the run's last samples in no segment
+        (8, 7, [0, 4]),  # the shortest segment, the largest overlap
+    ],
+)
+def test_psd_bins_are_scipys_welch_at_the_edges(segment, overlap, bins):
+    from scipy import signal
+
+    # eight modes, each displaced, in open loop: power across much of the band
+    s = load_scenario(overrides={"simulation.duration_s": 1.0, "model.n_modes": 8})
+    x0 = np.zeros(s.model.n_states)
+    x0[1:9] = 1e-4
+    items = [(s.model, _core.OpenLoop(), x0)]
+    run = {"duration_s": 1.0, "substeps": 4}
+    m = _core.simulate_batch_metrics(
+        items,
+        np.zeros(1),
+        **run,
+        psd_bins=np.array([bins], dtype=np.int64),
+        psd_segment=segment,
+        psd_overlap=overlap,
+    )
+    w = _core.simulate_batch(items, **run)["outputs"][0, :, 2]
+    _, p = signal.welch(
+        w, fs=1000.0, window="hann", nperseg=segment, noverlap=overlap, detrend="constant"
+    )
+    # to 1e-9 of each bin, or to 1e-12 of the spectrum's peak where a bin holds only rounding
+    # noise (this arm's bins near the Nyquist frequency: there the test is that loose)
+    np.testing.assert_allclose(m["psd"][0], p[bins], rtol=1e-9, atol=1e-12 * p.max())
+
+
+def test_psd_keywords_are_checked():
+    s = load_scenario(overrides={"simulation.duration_s": 1.0})
+    items = [(s.model, _core.OpenLoop(), s.initial_state)]
+    with pytest.raises(InvalidParameterError, match="integers"):
+        _core.simulate_batch_metrics(
+            items, np.zeros(1), duration_s=1.0, psd_bins=np.array([[2.7]]), psd_segment=500
+        )
+    with pytest.raises(InvalidParameterError, match="need psd_bins"):
+        _core.simulate_batch_metrics(items, np.zeros(1), duration_s=1.0, psd_segment=500)
+    with pytest.raises(InvalidParameterError, match=r"psd_segment must be in \[8, 1001\]"):
+        _core.simulate_batch_metrics(
+            items, np.zeros(1), duration_s=1.0, psd_bins=np.array([[1]]), psd_segment=2000
+        )
+    with pytest.raises(InvalidParameterError, match=r"psd_bins\[0, 1\]"):
+        _core.simulate_batch_metrics(
+            items, np.zeros(1), duration_s=1.0, psd_bins=np.array([[1, 251]]), psd_segment=500
         )

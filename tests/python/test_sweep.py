@@ -187,3 +187,49 @@ def test_sweep_over_a_signal_key_runs_each_point_with_its_signal(tmp_path):
         assert row["error"] is None
         d = row["disturbance.torque"]
         assert row["hub_angle_steady_state"] == pytest.approx(d / kp, rel=1e-3, abs=1e-9)
+
+
+def test_sweep_over_the_model_in_chunks_matches_single_runs(tmp_path, monkeypatch):
+    """A grid over the payload (two models: two open-loop references, one of them in the
+    first chunk of three points only) and the gain, in chunks of 3 pipelined: every row as its
+    single run's metrics, each against its own model's reference, with both modes' reductions."""
+    import flexarm.sweep as sweep_module
+
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        '[simulation]\nduration_s = 1.0\n[sweep]\ncontroller = "dfs"\n[sweep.grid]\n'
+        '"beam.payload_mass" = [0.0, 0.05]\n"controllers.dfs.k" = [30.0, 55.0]\n'
+    )
+    spec = load_sweep(path)
+    monkeypatch.setattr(sweep_module, "_chunk_size", lambda spec: 3)
+    rows = run_sweep(spec)
+    assert [(r["beam.payload_mass"], r["controllers.dfs.k"]) for r in rows] == [
+        (0.0, 30.0),
+        (0.0, 55.0),
+        (0.05, 30.0),
+        (0.05, 55.0),
+    ]
+    for row in rows:
+        assert row["error"] is None
+        point = {k: row[k] for k in spec.grid}
+        scenario = spec.base.with_overrides(point)
+        open_spec = psd(run(scenario, "open").tip_deflection, scenario.rate_hz)
+        peaks = psd_peaks(open_spec, max_peaks=scenario.n_modes)
+        m = trajectory_metrics(run(scenario, "dfs"), scenario.section("analysis"), open_spec, peaks)
+        assert sorted(k for k in row if k.startswith("reduction_db")) == [
+            "reduction_db_mode1",
+            "reduction_db_mode2",
+        ]
+        for r in m["reduction_db"]:
+            assert row[f"reduction_db_mode{r['mode']}"] == pytest.approx(
+                r["reduction_db"], rel=1e-9
+            )
+        ts = m["hub_angle"]["settling_time_s"]
+        settled = ts is not None and np.isfinite(ts)
+        assert row["hub_angle_settling_time_s"] == (
+            pytest.approx(ts, rel=1e-12) if settled else None
+        )
+        assert row["control_rms"] == pytest.approx(m["control"]["rms"], rel=1e-12)
+        tip = m["tip_deflection"]
+        peak = max(abs(tip["min"]), abs(tip["max"]))
+        assert row["tip_deflection_peak_abs"] == pytest.approx(peak, rel=1e-12)

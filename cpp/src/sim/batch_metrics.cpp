@@ -7,6 +7,7 @@
 #include <limits>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "flexarm/core/error.hpp"
@@ -91,7 +92,9 @@ struct SpectralTables {
   }
 
   /// The one-sided density of w (stride) in bin k, m^2/Hz: Welch's average over the segments
-  /// of |DFT_k(window (x - mean x))|^2, the mean's share taken from the kernel's sum.
+  /// of |DFT_k(window (x - mean x))|^2. The mean's share is subtracted after the sum, as
+  /// mean x * sum(kernel): the same value as removing it first (scipy, psd_at) up to rounding
+  /// that grows with the mean, which a tip deflection oscillating about zero keeps small.
   double density(const double* w, std::ptrdiff_t stride, int k) const noexcept {
     const std::size_t which = index(k);
     const double* c = cosw[which].data();
@@ -231,20 +234,32 @@ std::vector<RunMetrics> simulate_batch_metrics(
     }
   }
   std::optional<SpectralTables> tables;
-  if (spectral != nullptr) {
+  if (spectral != nullptr) {  // named as the Python keywords psd_bins, psd_segment, psd_overlap
     const auto rows = static_cast<Eigen::Index>(items.size());
-    detail::require(density != nullptr, "density", "storage for the spectral bins", 0.0);
-    detail::require(spectral->bins.rows() == rows, "spectral bins rows", "one row per batch item",
-                    static_cast<double>(spectral->bins.rows()));
-    detail::require(spectral->segment >= 8 && spectral->segment <= samples, "spectral segment",
-                    "in [8, samples]", static_cast<double>(spectral->segment));
-    detail::require(spectral->overlap >= 0 && spectral->overlap < spectral->segment,
-                    "spectral overlap", "in [0, segment)", static_cast<double>(spectral->overlap));
+    if (density == nullptr) throw InvalidArgument("simulate_batch_metrics: no storage for psd");
+    if (spectral->bins.rows() != rows) {
+      detail::require(false, "psd_bins rows",
+                      ("one row per batch item (" + std::to_string(rows) + ")").c_str(),
+                      static_cast<double>(spectral->bins.rows()));
+    }
+    if (spectral->segment < 8 || spectral->segment > samples) {
+      detail::require(false, "psd_segment",
+                      ("in [8, " + std::to_string(samples) + "] (the run's samples)").c_str(),
+                      static_cast<double>(spectral->segment));
+    }
+    detail::require(spectral->overlap >= 0 && spectral->overlap < spectral->segment, "psd_overlap",
+                    "in [0, psd_segment)", static_cast<double>(spectral->overlap));
     const auto top = static_cast<int>(spectral->segment / 2);
-    for (Eigen::Index i = 0; i < spectral->bins.size(); ++i) {
-      const int k = spectral->bins.data()[i];
-      detail::require(k >= -1 && k <= top, "spectral bin", "-1 (none) or in [0, segment / 2]",
-                      static_cast<double>(k));
+    for (Eigen::Index r = 0; r < spectral->bins.rows(); ++r) {
+      for (Eigen::Index c = 0; c < spectral->bins.cols(); ++c) {
+        const int k = spectral->bins(r, c);
+        if (k < -1 || k > top) {
+          const std::string name = "psd_bins[" + std::to_string(r) + ", " + std::to_string(c) + "]";
+          const std::string allowed =
+              "-1 (none) or a bin in [0, psd_segment / 2 = " + std::to_string(top) + "]";
+          detail::require(false, name.c_str(), allowed.c_str(), static_cast<double>(k));
+        }
+      }
     }
     tables.emplace(*spectral, samples, options.rate_hz);
     density->setConstant(rows, spectral->bins.cols(), kNaN);

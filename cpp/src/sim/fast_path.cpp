@@ -112,9 +112,9 @@ FLEXARM_AVX2_LOOP Bad run_avx2(const Loop& loop, const Avx2StepKernel<N>& kernel
 /// rows are not states: run_loop with the kernels' step arithmetic (step_any_size).
 Bad run_any_size(const Loop& loop, const StepMap& map, Controller& active,
                  const Eigen::Ref<const Eigen::VectorXd>& x0, const TrajectoryView& out) {
-  Eigen::VectorXd next(x0.size());
+  Eigen::VectorXd scratch(step_any_size_scratch(x0.size()));
   auto advance = [&](Eigen::VectorXd& x, double u, double, double) {
-    step_any_size(map.P, map.G, x, u, next);
+    step_any_size(map.P, map.G, x, u, scratch);
   };
   auto no_derivative = [](Eigen::VectorXd&, const Eigen::VectorXd&, double, double, double) {};
   return dispatch<Eigen::Dynamic, false>(loop, active, x0, advance, no_derivative, out);

@@ -135,9 +135,9 @@ Bad run_full(const Loop& loop, const Plant& plant, const SimulationOptions& opti
     const Eigen::VectorXd Gw = linear->e.isZero(0.0)
                                    ? Eigen::VectorXd::Zero(x0.size())
                                    : rk4_step_map(linear->A, linear->e, map->h, map->substeps).G;
-    Eigen::VectorXd next(x0.size());
+    Eigen::VectorXd scratch(detail::step_any_size_scratch(x0.size()));
     auto advance = [&](Eigen::VectorXd& x, double u, double w, double) {
-      detail::step_any_size(map->P, map->G, x, u, next);  // the fast path's bits
+      detail::step_any_size(map->P, map->G, x, u, scratch);  // the fast path's bits
       if (w != 0.0) x += Gw * w;
     };
     return dispatch<Eigen::Dynamic, true>(loop, active, x0, advance, derivative, out);

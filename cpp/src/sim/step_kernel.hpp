@@ -79,24 +79,44 @@ Eigen::Matrix<double, R, 1> column_sum(const Eigen::Matrix<double, R, N>& M,
   }
 }
 
-/// Entry i of sum_j P(i, j) x(j) over the columns lo..hi-1, pairwise: column_sum() for one
-/// entry, at sizes known only at run time.
-inline double pairwise_entry(const Eigen::MatrixXd& P, const double* x, Eigen::Index i,
-                             Eigen::Index lo, Eigen::Index hi) noexcept {
-  if (hi - lo == 1) return P(i, lo) * x[lo];
+/// sum_j P(:, j) x(j) over the columns lo..hi-1 into out (n entries), pairwise: column_sum()
+/// at sizes known only at run time. scratch: (levels - 1) n doubles, levels = the tree's depth
+/// + 1 (step_any_size_scratch()).
+inline void column_sum_any(const Eigen::MatrixXd& P, const double* x, Eigen::Index lo,
+                           Eigen::Index hi, double* out, double* scratch) noexcept {
+  const Eigen::Index n = P.rows();
+  const double* column = P.data() + lo * n;
+  if (hi - lo == 1) {
+    for (Eigen::Index i = 0; i < n; ++i) out[i] = column[i] * x[lo];
+    return;
+  }
+  if (hi - lo == 2) {  // the tree's last level in one pass (the same operations)
+    const double* next = column + n;
+    for (Eigen::Index i = 0; i < n; ++i) out[i] = column[i] * x[lo] + next[i] * x[lo + 1];
+    return;
+  }
   const Eigen::Index mid = lo + (hi - lo + 1) / 2;
-  return pairwise_entry(P, x, i, lo, mid) + pairwise_entry(P, x, i, mid, hi);
+  column_sum_any(P, x, lo, mid, out, scratch + n);      // the first half, into out
+  column_sum_any(P, x, mid, hi, scratch, scratch + n);  // the second, one level down
+  for (Eigen::Index i = 0; i < n; ++i) out[i] += scratch[i];
+}
+
+/// The scratch step_any_size() needs for n states, doubles.
+inline Eigen::Index step_any_size_scratch(Eigen::Index n) noexcept {
+  Eigen::Index levels = 1;
+  for (Eigen::Index width = 1; width < n; width *= 2) ++levels;
+  return (levels + 1) * n;
 }
 
 /// x <- P x + G u in the kernels' arithmetic at any size (the full path and states beyond the
-/// fixed sizes), so that every path of a linear plant steps the same bits. `next`: scratch
-/// of x.size() entries (nothing is allocated here).
+/// fixed sizes), so that every path of a linear plant steps the same bits. `scratch`:
+/// step_any_size_scratch(x.size()) entries (nothing is allocated here).
 inline void step_any_size(const Eigen::MatrixXd& P, const Eigen::VectorXd& G, Eigen::VectorXd& x,
-                          double u, Eigen::VectorXd& next) noexcept {
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    next(i) = pairwise_entry(P, x.data(), i, 0, x.size()) + G(i) * u;
-  }
-  x = next;  // a copy, not a swap: the loop's measurement points into x's storage
+                          double u, Eigen::VectorXd& scratch) noexcept {
+  const Eigen::Index n = x.size();
+  double* sum = scratch.data();
+  column_sum_any(P, x.data(), 0, n, sum, sum + n);
+  for (Eigen::Index i = 0; i < n; ++i) x(i) = sum[i] + G(i) * u;
 }
 
 /// M and H of the file comment, from the step map (P, G) and the read-out C (4 x N). Built

@@ -113,8 +113,9 @@ def psd_at(
 ) -> Spectrum:
     """:func:`psd` in only the bins nearest to ``frequencies_hz``: the same Welch estimate
     (Hann segments, mean removed, one-sided density), by a DFT at those bins instead of an
-    FFT of every segment. For many signals and a few frequencies (a sweep's reductions at the
-    open-loop modes) it costs a fraction of :func:`psd`.
+    FFT of every segment. For many signals and a few frequencies (reductions at a few modes)
+    it costs a fraction of :func:`psd`; the sweep takes the same estimate in C++, inside its
+    batch (``_core.simulate_batch_metrics(psd_bins=...)``).
 
     Parameters
     ----------

@@ -83,7 +83,8 @@ Eigen::Index sample_count(const SimulationOptions& options);
 
 /// The sample instants t_k = k / rate_hz, k = 0..samples-1, s (each a correctly rounded
 /// quotient). Remembered per thread for the last (rate, samples) asked for: the divisions
-/// cost a 2 s run at 1 kHz about a tenth of its time. @throws InvalidArgument for a rate
+/// cost a 2 s run at 1 kHz about a tenth of its time. The reference is valid until this
+/// thread asks for other instants: copy it to keep it. @throws InvalidArgument for a rate
 /// that is not > 0 or fewer than one sample.
 const Eigen::VectorXd& sample_times(double rate_hz, Eigen::Index samples);
 
