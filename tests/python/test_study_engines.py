@@ -17,7 +17,7 @@ distributed = pytest.importorskip("dask.distributed", reason="needs flexarm[dask
 
 STUDY = """
 [simulation]
-duration_s = 0.5
+duration_s = 2.0
 [study]
 controllers = ["dfs", "pd"]
 [uncertainty]
@@ -70,7 +70,10 @@ def test_a_worker_killed_mid_study_loses_and_repeats_no_run(spec, client):
 
     def kill_once(done: int, total: int) -> None:
         if not killed and done < total:  # after the first chunk, the others still pending
-            pid = next(iter(before.values()))
+            # a worker that holds a chunk now (one that had finished its chunks would lose
+            # nothing); the first one if the scheduler shows none in flight
+            busy = [address for address, keys in client.processing().items() if keys]
+            pid = before[busy[0]] if busy else next(iter(before.values()))
             os.kill(pid, signal.SIGKILL)
             killed.append(pid)
 
