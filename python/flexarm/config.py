@@ -2,7 +2,8 @@
 
 A scenario is the built-in ``scenarios/paper.toml`` with a user file and command-line
 overrides merged on top, read into one frozen dataclass per TOML table
-(:class:`ScenarioTables`) by the one validator, :func:`flexarm.schema.read_table`. A key the
+(:class:`flexarm.scenario_tables.ScenarioTables`) by the one validator,
+:func:`flexarm.schema.read_table`. A key the
 tables do not have, a value of another type or out of its limits is a
 :class:`~flexarm.exceptions.ScenarioError` naming the key, the value and what is allowed. The
 ``[controllers.*]`` tables are those of the controller modules (:mod:`flexarm.controllers`).
@@ -17,7 +18,6 @@ import sys
 from collections.abc import Callable, Mapping
 from dataclasses import InitVar, dataclass, field
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -25,14 +25,24 @@ import numpy as np
 
 from flexarm import _core, controllers
 from flexarm.exceptions import ScenarioError
-from flexarm.schema import param, read_table, short_repr, table_defaults
-from flexarm.signals import (
-    ActuatorTable,
-    DisturbanceTable,
-    NoiseTable,
-    ReferenceTable,
-    loop_signals,
+from flexarm.scenario_tables import (
+    INITIAL_STATE_ORDERS,
+    BeamTable,
+    ScenarioTables,
+    as_data,
+    check_top_keys,
+    controller_schema,
+    controller_schemas,
+    copy_tree,
+    default_data,
+    dotted_to_nested,
+    merged,
+    read_controller_table,
+    read_tables,
+    read_top_table,
 )
+from flexarm.schema import short_repr
+from flexarm.signals import loop_signals
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -40,16 +50,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 __all__ = [
-    "INITIAL_STATE_ORDERS",
-    "AnalysisTable",
-    "BeamTable",
-    "DampingTable",
-    "InitialStateTable",
-    "ModelTable",
     "Scenario",
-    "ScenarioTables",
-    "SimulationTable",
-    "default_scenario_text",
     "load_scenario",
     "read_state_vector",
     "read_toml",
@@ -58,284 +59,7 @@ __all__ = [
     "to_block_order",
 ]
 
-INITIAL_STATE_ORDERS = ("block", "printed", "pairs")
-MAX_MODES = _core.limits.MAX_MODES
-
 T = TypeVar("T")
-
-
-# ---- the tables ---------------------------------------------------------------------------
-# Physical checks of [beam] and [model.damping] (lengths > 0, damping ratios in [0, 1), ...)
-# live in the C++ model, which names the key; here only the types.
-
-
-@dataclass(frozen=True)
-class BeamTable:
-    """``[beam]``: the beam, hub and payload (paper Sec. 2)."""
-
-    length: float = param(0.9, "L, m")
-    width: float = param(0.019008, "b, m")
-    thickness: float = param(0.0032004, "h, m")
-    youngs_modulus: float = param(71e9, "E, N/m^2")
-    density: float = param(2710.0, "rho, kg/m^3")
-    hub_inertia: float = param(5.8598e-4, "I_h, kg m^2")
-    payload_mass: float = param(0.0, "m_p, kg (tip point mass)")
-    payload_inertia: float = param(0.0, "J_p, kg m^2 (payload rotary inertia about its centre)")
-
-
-@dataclass(frozen=True)
-class DampingTable:
-    """``[model.damping]``: Rayleigh damping D = alpha M + beta K, or modal damping (one
-    ratio per flexible mode, the rigid mode undamped; docs/theory.md, Eq. (3.7))."""
-
-    kind: str = param(
-        "stiffness_ratio",
-        "how the damping is given",
-        choices=("stiffness_ratio", "modal_ratios", "rayleigh", "modal"),
-    )
-    zeta1: float = param(0.01, "damping ratio of flexible mode 1 (stiffness_ratio, modal_ratios)")
-    zeta2: float = param(0.01, "damping ratio of flexible mode 2 (modal_ratios)")
-    alpha: float = param(0.0, "1/s (rayleigh)")
-    beta: float = param(0.0, "s (rayleigh)")
-    ratios: tuple[float, ...] = param(
-        (0.01,), "damping ratio of each flexible mode, or one for every mode (modal)"
-    )
-
-
-@dataclass(frozen=True)
-class ModelTable:
-    """``[model]``: the assumed-modes model, and the plant the loop drives with it."""
-
-    kind: str = param(
-        "linear",
-        "the plant: the paper's linear AMM, or the complete model of docs/theory.md, Sec. 6 "
-        "(controllers are designed on the linear model either way)",
-        choices=("linear", "nonlinear"),
-    )
-    gravity: float = param(
-        0.0, "g, m/s^2, in the plane of motion (nonlinear only; 0: horizontal plane)", lo=0.0
-    )
-    n_modes: int = param(2, "clamped-free assumed modes", lo=1, hi=MAX_MODES)
-    normalization: str = param(
-        "unit_tip", "mode normalisation", choices=("unit_tip", "mass", "classical")
-    )
-    damping: DampingTable = param(DampingTable, "damping")  # noqa: RUF009 - a dataclasses.field
-
-
-@dataclass(frozen=True)
-class InitialStateTable:
-    """``[initial_state]``: x0 as written and how to read it."""
-
-    values: tuple[float, ...] = param((0.0, 0.0, 1e-3, 0.0, 1e-5, 0.0), "x0, SI units")
-    order: str = param("block", "block | printed | pairs", choices=INITIAL_STATE_ORDERS)
-
-
-@dataclass(frozen=True)
-class SimulationTable:
-    """``[simulation]``: the sampled-data loop."""
-
-    rate_hz: float = param(1000.0, "control and sampling rate, Hz", lo=0.0, lo_open=True)
-    duration_s: float = param(2.0, "simulated time, s", lo=0.0, lo_open=True)
-    substeps: int = param(1, "RK4 plant steps per control period", lo=1)
-    integrator: str = param("rk4", "plant integrator", choices=("rk4", "cvode"))
-    cvode_method: str = param("bdf", "CVODE method (cvode only)", choices=("bdf", "adams"))
-    cvode_rtol: float = param(1e-8, "CVODE relative tolerance", lo=1e-14, hi=1e-2)
-    cvode_atol: float = param(1e-12, "CVODE absolute tolerance, SI units", lo=0.0, lo_open=True)
-
-    def options(self) -> dict[str, Any]:
-        """The keyword arguments of ``_core.simulate`` / ``simulate_batch``: the one mapping
-        from the scenario to the simulation options."""
-        return {
-            "rate_hz": self.rate_hz,
-            "duration_s": self.duration_s,
-            "substeps": self.substeps,
-            "integrator": self.integrator,
-            "rtol": self.cvode_rtol,
-            "atol": self.cvode_atol,
-            "method": self.cvode_method,
-        }
-
-
-@dataclass(frozen=True)
-class AnalysisTable:
-    """``[analysis]``: the definitions of the PSD and the metrics."""
-
-    psd_segment_s: float = param(1.0, "Welch segment length (Hann window), s", lo=0.0, lo_open=True)
-    psd_overlap: float = param(0.5, "overlap, a fraction of a segment", lo=0.0, hi=0.95)
-    settling_band: float = param(
-        0.02, "settling: last time |y - y_inf| > band max |y - y_inf|", lo=1e-6, hi=0.5
-    )
-    steady_window: float = param(
-        0.05, "y_inf: mean over this final fraction of the run", lo=1e-3, hi=0.5
-    )
-
-
-#: The top-level tables but [controllers] (one per controller module).
-_TABLES: dict[str, type] = {
-    "beam": BeamTable,
-    "model": ModelTable,
-    "initial_state": InitialStateTable,
-    "simulation": SimulationTable,
-    "reference": ReferenceTable,
-    "disturbance": DisturbanceTable,
-    "noise": NoiseTable,
-    "actuator": ActuatorTable,
-    "analysis": AnalysisTable,
-}
-
-
-@dataclass(frozen=True)
-class ScenarioTables:
-    """Every table of a scenario, typed and validated.
-
-    ``controllers`` maps a controller's table name (``"dfs"``, ``"lqr_paper"``, ...) to its
-    parameters (the dataclass of its module in :mod:`flexarm.controllers`)."""
-
-    beam: BeamTable
-    model: ModelTable
-    initial_state: InitialStateTable
-    simulation: SimulationTable
-    reference: ReferenceTable
-    disturbance: DisturbanceTable
-    noise: NoiseTable
-    actuator: ActuatorTable
-    controllers: Mapping[str, Any]
-    analysis: AnalysisTable
-
-
-def _controller_tables() -> dict[str, type]:
-    return {
-        c.table: c.params
-        for c in controllers.registry().values()
-        if c.table is not None and c.params is not None
-    }
-
-
-def _read_top(name: str, value: Any) -> Any:
-    """One of the tables of ``_TABLES``, read and checked."""
-    if not isinstance(value, Mapping):
-        raise ScenarioError(f"{name} must be a table, got {value!r}")
-    return read_table(_TABLES[name], value, name, error=ScenarioError)
-
-
-def _controller_schema(table: str, schemas: Mapping[str, type]) -> type:
-    """The dataclass of ``[controllers.<table>]``. @raises ScenarioError for no such table."""
-    if table not in schemas:
-        raise ScenarioError(
-            f"unknown key 'controllers.{table}' (allowed here: {', '.join(sorted(schemas))})"
-        )
-    return schemas[table]
-
-
-def _read_controller(table: str, value: Any, schemas: Mapping[str, type]) -> Any:
-    """One controller's table, ``[controllers.<table>]``, read and checked."""
-    cls = _controller_schema(table, schemas)
-    if not isinstance(value, Mapping):
-        raise ScenarioError(f"controllers.{table} must be a table, got {value!r}")
-    return read_table(cls, value, f"controllers.{table}", error=ScenarioError)
-
-
-def _read_controllers(given: Any) -> dict[str, Any]:
-    """Every controller's table: those ``given``, in their order, then the defaults."""
-    if not isinstance(given, Mapping):
-        raise ScenarioError(f"controllers must be a table, got {given!r}")
-    schemas = _controller_tables()
-    for key in given:  # an unknown table before any value is read
-        _controller_schema(key, schemas)
-    return {
-        table: _read_controller(table, given.get(table, {}), schemas)
-        for table in [*given, *(t for t in schemas if t not in given)]
-    }
-
-
-def _check_top_keys(data: Mapping[str, Any]) -> None:
-    allowed = [*_TABLES, "controllers"]
-    for key in data:
-        if key not in allowed:
-            raise ScenarioError(f"unknown key '{key}' (allowed here: {', '.join(sorted(allowed))})")
-
-
-def read_tables(data: Mapping[str, Any]) -> ScenarioTables:
-    """The typed tables of a merged scenario tree. @raises ScenarioError naming the key."""
-    _check_top_keys(data)
-    tables = {name: _read_top(name, data.get(name, {})) for name in _TABLES}
-    return ScenarioTables(controllers=_read_controllers(data.get("controllers", {})), **tables)
-
-
-def _as_data(value: Any) -> Any:
-    """A table as TOML-like data (tuples as lists)."""
-    if isinstance(value, (int, float, str)):  # most of a table: the cheapest test first
-        return value
-    if dataclasses.is_dataclass(value):
-        return {f.name: _as_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, Mapping):
-        return {k: _as_data(v) for k, v in value.items()}
-    if isinstance(value, tuple):
-        return list(value)
-    return value
-
-
-def default_scenario_text() -> str:
-    """The built-in paper scenario, as TOML text."""
-    return resources.files("flexarm.scenarios").joinpath("paper.toml").read_text("utf-8")
-
-
-def _default_data() -> dict[str, Any]:
-    """paper.toml, plus the defaults of every controller table it does not have."""
-    data = tomllib.loads(default_scenario_text())
-    tables = data.setdefault("controllers", {})
-    for table, cls in _controller_tables().items():
-        tables.setdefault(table, table_defaults(cls))
-    return data
-
-
-def _merged(
-    base: Mapping[str, Any], override: Mapping[str, Any], prefix: str = ""
-) -> dict[str, Any]:
-    """``base`` with ``override`` merged on top (both TOML-like trees), copying only the tables
-    the override reaches: the others are shared with ``base``, which is left as it was (sweeps
-    and studies make thousands of these). Only the shape is checked here: a table given a
-    plain value; the values are checked when the tables are read."""
-    out = dict(base)
-    for key, value in override.items():
-        dotted = f"{prefix}{key}"
-        if isinstance(base.get(key), dict):
-            if not isinstance(value, Mapping):
-                raise ScenarioError(f"{dotted} must be a table, got {short_repr(value)}")
-            out[key] = _merged(base[key], value, dotted + ".")
-        else:
-            out[key] = _copy_tree(value) if isinstance(value, Mapping) else value
-    return out
-
-
-# No valid scenario nests tables deeper than this; below it a tree is not copied (it will be
-# refused by the validator, which reads only the first level it does not know), so that a
-# file nested thousands of levels deep gives its one-line error instead of a RecursionError.
-_COPY_DEPTH = 8
-
-
-def _copy_tree(data: Mapping[str, Any], depth: int = 0) -> dict[str, Any]:
-    """A copy of a scenario tree (tables of numbers, strings and lists of numbers): much
-    cheaper than copy.deepcopy, which matters in sweeps of thousands of points."""
-    if depth >= _COPY_DEPTH:
-        return dict(data)
-    return {
-        k: _copy_tree(v, depth + 1)
-        if isinstance(v, Mapping)
-        else (list(v) if isinstance(v, list) else v)
-        for k, v in data.items()
-    }
-
-
-def _dotted_to_nested(overrides: Mapping[str, Any]) -> dict[str, Any]:
-    nested: dict[str, Any] = {}
-    for dotted, value in overrides.items():
-        node = nested
-        *parents, leaf = dotted.split(".")
-        for part in parents:
-            node = node.setdefault(part, {})
-        node[leaf] = value
-    return nested
 
 
 def to_block_order(values: np.ndarray, order: str, n_modes: int) -> np.ndarray:
@@ -440,7 +164,7 @@ class Scenario:
         if self.tables is None:
             tables = read_tables(self.data)
             object.__setattr__(self, "tables", tables)
-            object.__setattr__(self, "data", _as_data(tables))  # the values as read (1 -> 1.0)
+            object.__setattr__(self, "data", as_data(tables))  # the values as read (1 -> 1.0)
         touched = None
         if derived_from is not None:
             base, touched = derived_from
@@ -457,25 +181,25 @@ class Scenario:
         derived values (the model, x0, the signals) that depend on them are computed again
         (sweeps and studies make thousands of these); the rest is shared with this scenario,
         which is immutable."""
-        nested = _dotted_to_nested(overrides)
-        _check_top_keys(nested)
-        data = _merged(self.data, nested)  # new dicts along the overrides' paths only
+        nested = dotted_to_nested(overrides)
+        check_top_keys(nested)
+        data = merged(self.data, nested)  # new dicts along the overrides' paths only
         parts: dict[str, Any] = {}
         touched: set[str] = set()
         for key, given in nested.items():
             if key == "controllers":
-                schemas = _controller_tables()
+                schemas = controller_schemas()
                 for table in given:  # an unknown table before any value is read
-                    _controller_schema(table, schemas)
+                    controller_schema(table, schemas)
                 tables = dict(self.tables.controllers)
                 for table in given:
-                    tables[table] = _read_controller(table, data[key][table], schemas)
-                    data[key][table] = _as_data(tables[table])
+                    tables[table] = read_controller_table(table, data[key][table], schemas)
+                    data[key][table] = as_data(tables[table])
                     touched.add(f"controllers.{table}")
                 parts[key] = tables
             else:
-                parts[key] = _read_top(key, data[key])
-                data[key] = _as_data(parts[key])
+                parts[key] = read_top_table(key, data[key])
+                data[key] = as_data(parts[key])
                 touched.add(key)
         return Scenario(
             data,
@@ -602,7 +326,7 @@ class Scenario:
 
     def to_json(self) -> dict[str, Any]:
         """The scenario as written plus its effective values, for every JSON output."""
-        return {"source": self.source, **_copy_tree(self.data), "effective": self.effective()}
+        return {"source": self.source, **copy_tree(self.data), "effective": self.effective()}
 
     # ---- validation across tables -----------------------------------------------------------
     def _validate(self, touched: frozenset[str] | None = None) -> None:
@@ -707,7 +431,7 @@ def scenario_from_mapping(
 ) -> Scenario:
     """The built-in paper scenario with ``user`` (nested tables, as read from TOML) and then
     dotted-key ``overrides`` merged on top."""
-    data = _merged(_default_data(), user)
+    data = merged(default_data(), user)
     if overrides:
-        data = _merged(data, _dotted_to_nested(overrides))
+        data = merged(data, dotted_to_nested(overrides))
     return Scenario(data, source or "built-in paper scenario")

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 import flexarm
-from flexarm.config import default_scenario_text, load_scenario, state_names, to_block_order
+from flexarm.config import load_scenario, state_names, to_block_order
 from flexarm.controllers import dfs, lqr_paper
+from flexarm.scenario_tables import default_scenario_text
 
 
 def test_default_is_the_papers_study():

@@ -13,7 +13,8 @@ import pytest
 import flexarm
 from flexarm import controllers, simulation
 from flexarm.__main__ import main
-from flexarm.config import _default_data, load_scenario
+from flexarm.config import load_scenario
+from flexarm.scenario_tables import default_data
 from flexarm.schema import table_defaults
 
 THROWAWAY = '''
@@ -81,7 +82,7 @@ def test_the_registry_holds_the_modules_in_listing_order():
 
 
 def test_each_table_schema_defaults_to_the_builtin_scenario():
-    data = _default_data()["controllers"]
+    data = default_data()["controllers"]
     for c in controllers.registry().values():
         if c.table is None:
             continue

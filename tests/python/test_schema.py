@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import pytest
 
 import flexarm
-from flexarm.config import SimulationTable, load_scenario
+from flexarm.config import load_scenario
+from flexarm.scenario_tables import SimulationTable
 from flexarm.schema import check_choice, check_number, param, read_table
 
 

@@ -138,7 +138,7 @@ def trajectory_metrics(
     """The metrics of one run (see the issue's list and docs/metrics.md).
 
     ``traj`` is a :class:`flexarm.simulation.Trajectory`; ``analysis`` the scenario's
-    [analysis] table (a :class:`flexarm.config.AnalysisTable`, or its TOML mapping). With
+    [analysis] table (a :class:`flexarm.scenario_tables.AnalysisTable`, or its TOML mapping). With
     ``open_loop`` (the open-loop tip-deflection PSD) and its modal peaks, ``reduction_db`` is
     added. ``spectrum``, the run's own tip-deflection PSD, is computed unless given.
     """

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from flexarm.config import default_scenario_text
+from flexarm.scenario_tables import default_scenario_text
 
 HELP = "print the built-in paper scenario (TOML) to start a scenario file from"
 
