@@ -119,6 +119,25 @@ double baseline_run(const flexarm::AmmModel& model, const Eigen::VectorXd& x0, i
   return x(0);
 }
 
+// The loop alone, ns a step: batches of 8 runs of 4 s and of 1 ms into buffers that stay in
+// cache, one thread; the difference per step removes the set-up (docs/performance.md).
+double loop_ns_per_step(const flexarm::AmmModel& model, const Eigen::VectorXd& x0, int substeps) {
+  auto per_run = [&](double duration) {
+    const flexarm::SimulationOptions options{1000.0, duration, substeps};
+    std::vector<flexarm::BatchItem> items(8);
+    for (auto& item : items) {
+      item.model = &model;
+      item.controller = flexarm::DelayedFeedbackController(55.0, 5);
+      item.x0 = x0;
+    }
+    const auto samples = static_cast<std::size_t>(flexarm::sample_count(options));
+    std::vector<double> outputs(items.size() * samples * 4), control(items.size() * samples);
+    const flexarm::BatchOutputs out{outputs.data(), control.data()};
+    return median_seconds([&] { flexarm::simulate_batch(items, options, out, 1); }, 101) / 8.0;
+  };
+  return (per_run(4.0) - per_run(0.001)) / 3999.0 * 1e9;
+}
+
 // The paper's DFS scenario for `count` gains from 1 to 100 N m/rad.
 std::vector<flexarm::BatchItem> dfs_items(const flexarm::AmmModel& model, int count) {
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(model.n_states());
@@ -185,6 +204,7 @@ int main() {
               rate / 1e9);
   std::printf("%-8s %-9s %12s %12s %14s %10s %14s %16s\n", "modes", "substeps", "run (us)",
               "ns/step", "limit ns/step", "ratio", "baseline (us)", "flexarm/baseline");
+  double loop_ns[2] = {};
   for (int n_modes : {2, 10}) {
     const flexarm::AmmModel model(flexarm::BeamParameters{}, flexarm::AmmOptions{n_modes});
     const int nx = model.n_states();
@@ -216,7 +236,12 @@ int main() {
     const double ns = seconds / steps * 1e9;
     std::printf("%-8d %-9d %12.1f %12.1f %14.2f %10.1f %14.1f %16.2f\n", n_modes, substeps,
                 seconds * 1e6, ns, limit_ns, ns / limit_ns, base * 1e6, seconds / base);
+    loop_ns[n_modes == 2 ? 0 : 1] = loop_ns_per_step(model, x0, substeps);
   }
+  std::printf(
+      "the loop alone (runs of 4 s less runs of 1 ms, batches of 8 in cache): %.2f ns a "
+      "step at 2 modes, %.2f at 10\n",
+      loop_ns[0], loop_ns[1]);
   std::printf(
       "(run: one simulate() call of the paper's 2 s DFS scenario, 2001 samples, set-up "
       "included; ratio: cost per step over its multiply-adds at the measured rate; "
