@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
+from collections.abc import Callable
 from typing import IO, Any
 
 from flexarm.config import Scenario, load_scenario, tomllib
@@ -83,3 +85,23 @@ def emit_json(obj: Any, stream: IO[str] | None = None) -> None:
 def progress(message: str) -> None:
     """Progress and logs go to stderr, never stdout."""
     print(message, file=sys.stderr, flush=True)
+
+
+def progress_bar(label: str, unit: str, quiet: bool = False) -> Callable[[int, int], None]:
+    """A ``progress(done, total)`` callback drawing ``label [####....] done/total unit (rate/s)``
+    on stderr, the rate since the callback was made; a no-op when ``quiet``."""
+    if quiet:
+        return lambda done, total: None
+    start = time.perf_counter()
+
+    def draw(done: int, total: int) -> None:
+        width = 30
+        filled = width * done // max(total, 1)
+        rate = done / max(time.perf_counter() - start, 1e-9)
+        bar = "#" * filled + "." * (width - filled)
+        sys.stderr.write(f"\r{label} [{bar}] {done}/{total} {unit} ({rate:,.0f}/s)")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return draw

@@ -4,10 +4,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import time
 
-from flexarm.cli.common import emit_json, path_argument
+from flexarm.cli.common import emit_json, path_argument, progress_bar
 
 HELP = "run a robustness study ([uncertainty] table) and write its runs and summary"
 
@@ -54,18 +52,6 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
-def _bar(done: int, total: int, start: float) -> None:
-    width = 30
-    filled = width * done // max(total, 1)
-    rate = done / max(time.perf_counter() - start, 1e-9)
-    sys.stderr.write(
-        f"\rstudy [{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs ({rate:,.0f}/s)"
-    )
-    if done >= total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     from flexarm.exceptions import InvalidParameterError
     from flexarm.study import format_summary, load_study, write_study
@@ -82,8 +68,7 @@ def run(args: argparse.Namespace) -> int:
                 "--table parquet needs pyarrow (pip install 'flexarm[dask]'); or --table csv"
             ) from None
     spec = load_study(args.scenario)
-    start = time.perf_counter()
-    progress = (lambda d, t: None) if args.quiet else (lambda d, t: _bar(d, t, start))
+    progress = progress_bar("study", "runs", args.quiet)
     summary = write_study(
         spec,
         args.out,

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import argparse
 import csv
-import sys
 import time
 from typing import IO, Any
 
-from flexarm.cli.common import emit_json, path_argument
+from flexarm.cli.common import emit_json, path_argument, progress_bar
 from flexarm.io import atomic_write, check_output_file
 
 HELP = "simulate every point of a parameter grid ([sweep] table) and write its metrics"
@@ -30,18 +29,6 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
-def _bar(done: int, total: int, start: float) -> None:
-    width = 30
-    filled = width * done // max(total, 1)
-    rate = done / max(time.perf_counter() - start, 1e-9)
-    sys.stderr.write(
-        f"\rsweep [{'#' * filled}{'.' * (width - filled)}] {done}/{total} points ({rate:,.0f}/s)"
-    )
-    if done >= total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     if args.csv is not None:
         check_output_file(args.csv)  # before the sweep, not after it
@@ -49,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
     spec = load_sweep(args.scenario)
     start = time.perf_counter()
-    progress = (lambda d, t: None) if args.quiet else (lambda d, t: _bar(d, t, start))
+    progress = progress_bar("sweep", "points", args.quiet)
     rows = run_sweep(spec, progress, threads=args.threads)
     header = columns(rows, spec)
     if args.csv is not None:
