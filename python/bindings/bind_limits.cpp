@@ -18,6 +18,7 @@ refused with the same message before Python or C++ allocates anything.
   l.attr("MAX_SUBSTEPS") = limits::kMaxSubsteps;
   l.attr("MAX_RK4_STEPS") = limits::kMaxRk4Steps;
   l.attr("MAX_MODES") = limits::kMaxModes;
+  l.attr("MAX_STATES") = limits::kMaxStates;
   l.attr("MAX_SWEEP_POINTS") = limits::kMaxSweepPoints;
   l.attr("MAX_SWEEP_SAMPLES") = limits::kMaxSweepSamples;
   l.attr("MAX_CHART_POINTS") = limits::kMaxChartPoints;

@@ -117,6 +117,39 @@ TEST(LinearPlant, TipForceAndRootStrainMatchTheStaticCantilever) {
   }
 }
 
+// A plant in another state basis, x = T z: its hub sensors are no states, so the loop must
+// not read them from z (the fast path's shortcut) but through their rows; the outputs are
+// the AMM's to rounding, for a law on the hub sensors and one with a delay line.
+TEST(LinearPlant, InAnotherStateBasisItRunsOnItsSensorRows) {
+  const AmmModel m = model();
+  const flexarm::LinearPlant amm = flexarm::make_plant(m);
+  EXPECT_TRUE(flexarm::hub_sensors_are_states(amm.read_out));
+  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(6, 6);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) T(i, j) += 0.1 * std::sin(1.0 + 3.0 * i + 7.0 * j);
+  }
+  const Eigen::MatrixXd Ti = T.inverse();
+  flexarm::LinearPlant z = amm;
+  z.A = Ti * amm.A * T;
+  z.b = Ti * amm.b;
+  z.e = Ti * amm.e;
+  z.read_out.outputs = amm.read_out.outputs * T;
+  z.read_out.sensors = amm.read_out.sensors * T;
+  z.read_out.sensor_rates = amm.read_out.sensor_rates * T;
+  EXPECT_FALSE(flexarm::hub_sensors_are_states(z.read_out));
+  const Eigen::VectorXd z0 = Ti * paper_x0();
+  const flexarm::SimulationOptions options{1000.0, 1.0, 1};
+  for (const flexarm::Controller& law :
+       {flexarm::Controller{flexarm::PdController(1.2, 0.8)},
+        flexarm::Controller{flexarm::DelayedFeedbackController(55.0, 5)}}) {
+    const auto a = flexarm::simulate(flexarm::Plant{amm}, law, paper_x0(), options);
+    const auto b = flexarm::simulate(flexarm::Plant{z}, law, z0, options);
+    EXPECT_LT(scaled_difference(b.outputs, a.outputs), 1e-9) << flexarm::controller_name(law);
+    EXPECT_LT((b.control - a.control).cwiseAbs().maxCoeff(), 1e-9 * a.control.cwiseAbs().maxCoeff())
+        << flexarm::controller_name(law);
+  }
+}
+
 TEST(Plant, RejectsInconsistentPlants) {
   flexarm::LinearPlant p = flexarm::make_plant(model());
   p.e = Eigen::VectorXd::Zero(3);

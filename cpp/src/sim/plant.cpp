@@ -98,6 +98,16 @@ GeneralPlant make_plant(const NonlinearModel& model) {
   return plant;
 }
 
+bool hub_sensors_are_states(const ReadOut& r) noexcept {
+  const auto unit = [&r](Sensor s, int at) {
+    for (Eigen::Index j = 0; j < r.sensors.cols(); ++j) {
+      if (r.sensors(row(s), j) != (j == at ? 1.0 : 0.0)) return false;
+    }
+    return r.sensor_rates.row(row(s)).isZero(0.0);
+  };
+  return unit(Sensor::HubAngle, r.hub_angle) && unit(Sensor::HubRate, r.hub_rate);
+}
+
 int plant_states(const Plant& plant) noexcept {
   return std::visit([](const auto& p) { return p.n_states(); }, plant);
 }

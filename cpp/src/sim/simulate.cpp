@@ -258,7 +258,8 @@ RunEnd run_into(const Plant& plant, const Controller& controller,
   // The fast paths: the paper's loop (no signals, hub sensors only) on RK4, by the step map
   // for a linear plant and by fixed-size stage-by-stage RK4 for a general one.
   const bool paper_loop = options.integrator == Integrator::Rk4 && signals.empty() &&
-                          (needs.sensors & ~kDirectSensors) == 0;
+                          (needs.sensors & ~kDirectSensors) == 0 &&
+                          hub_sensors_are_states(*loop.read_out);
   if (out.measurements != nullptr) {
     std::fill(out.measurements, out.measurements + samples * runtime::kNumSensors, 0.0);
   }

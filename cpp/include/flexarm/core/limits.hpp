@@ -28,6 +28,8 @@ inline constexpr double kMaxRk4Steps = 1e10;
 /// Assumed modes of an AmmModel: mode 50 of the paper's beam is 22 kHz, 1,700 times the first,
 /// and RK4 at 1 kHz needs 1,710 substeps for it; the study uses 2.
 inline constexpr int kMaxModes = 50;
+/// States of any linear plant (a state-space plant): those of an AMM model of kMaxModes.
+inline constexpr int kMaxStates = 2 * (kMaxModes + 1);
 /// Points of one parameter sweep (the product of the grid's axes): about 1 kB of results each.
 inline constexpr double kMaxSweepPoints = 1e6;
 /// Samples simulated by one sweep, points * (duration_s * rate_hz + 1): about 10 min at the

@@ -70,6 +70,12 @@ GeneralPlant make_general_plant(const AmmModel& model);
 /// positive definite f returns NaN, which the loop reports as a non-finite state.
 GeneralPlant make_plant(const NonlinearModel& model);
 
+/// Whether the hub-angle and hub-rate sensors read the states hub_angle and hub_rate alone
+/// (rows that are unit vectors there, no x' part), as in every AMM plant: the condition of
+/// the fast paths, which read them straight from the state. A plant in another state basis
+/// (a state-space plant, e.g. an identified model) runs on the full path.
+bool hub_sensors_are_states(const ReadOut& read_out) noexcept;
+
 /// Number of states of either kind.
 int plant_states(const Plant& plant) noexcept;
 /// Its read-outs.
