@@ -38,6 +38,7 @@ from flexarm.lqr import (  # the function lqr shadows the module name
     dlqr,
     lqr,
 )
+from flexarm.plants import Linearization
 from flexarm.shaping import reference, shaper
 from flexarm.stability import (
     DelayStability,
@@ -62,6 +63,7 @@ __all__ = [
     "DelayedFeedbackController",
     "FlexarmError",
     "InvalidParameterError",
+    "Linearization",
     "NoStabilizingSolutionError",
     "NonlinearModel",
     "NotDetectableError",

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from flexarm import _core
 from flexarm.config import Scenario
+from flexarm.controllers.realization import realize
 from flexarm.exceptions import InvalidParameterError
 from flexarm.simulation import make_controller
 from flexarm.stability import delay_stability
@@ -30,10 +30,11 @@ class LoopSummary:
 
     Attributes
     ----------
-    continuous_stable : bool
+    continuous_stable : bool or None
         The continuous loop has every root in Re s < 0 (DFS: the delay analysis at its tau,
         which leaves aside the root at s = 0 that DFS keeps for every tau); the open loop's
-        rigid root s = 0 makes it False.
+        rigid root s = 0 makes it False. None for a law with a discrete state of its own
+        (LQG's filter, DFS + PD's delay line), whose loop is the sampled one.
     sampled_radius : float
         Spectral radius of the sampled loop (DFS: the lifted loop, its persistent root z = 1
         left out; the open loop: 1).
@@ -43,13 +44,13 @@ class LoopSummary:
         line's roots at z = 0 have no continuous image). A negative ratio grows.
     """
 
-    continuous_stable: bool
+    continuous_stable: bool | None
     sampled_radius: float
     modes: tuple[tuple[float, float], ...]
 
     @property
     def stable(self) -> bool:
-        return self.continuous_stable and self.sampled_radius < 1.0
+        return self.continuous_stable is not False and self.sampled_radius < 1.0
 
     @property
     def least_damping(self) -> float:
@@ -75,56 +76,50 @@ def _modes(z: np.ndarray, rate_hz: float) -> tuple[tuple[float, float], ...]:
 
 
 def analyse_loop(scenario: Scenario, name: str, controller: Any = None) -> LoopSummary:
-    """The loop of the controller ``name`` on the scenario's model, as it runs: sampled at the
-    scenario's rate (exact zero-order hold; DFS: the lifted delay loop), and in continuous time.
+    """The loop of the controller ``name`` on the scenario's plant (its linearisation), as it
+    runs: sampled at the scenario's rate (exact zero-order hold; the law's realisation,
+    :mod:`flexarm.controllers.realization`; DFS: the lifted delay loop), and in continuous
+    time (a static gain: eig(A - b K); DFS: the delay analysis at its tau).
 
     Parameters
     ----------
     scenario : Scenario
     name : str
-        A registered controller with a linear loop: 'open', 'pd', 'dfs', 'lqr', 'lqr-paper'.
+        A registered controller whose law has a linear loop (every one but the saturated PD).
     controller : optional
         The C++ controller built from the scenario, if at hand.
 
     Raises
     ------
     InvalidParameterError
-        For a controller whose loop is not one matrix (saturation, sums).
+        For a controller without a linear loop (a saturation).
     """
     if controller is None:
         controller = make_controller(scenario, name)
-    model = scenario.model
+    lin = scenario.linearization
     rate = scenario.rate_hz
-    A, B = np.asarray(model.A), np.asarray(model.B)
-    if isinstance(controller, _core.DelayedFeedbackController):
-        dfs = scenario.tables.controllers["dfs"]
-        analysis = delay_stability(model, k=dfs.k, tau=dfs.tau_s, rate_hz=rate)
+    loop = realize(controller, lin)
+    if loop is None or loop.saturates:
+        raise InvalidParameterError(
+            f"controller {name}: its loop is not one linear map (a law with limits is linear "
+            "only within them)"
+        )
+    if loop.delay is not None:  # its exact analyses: the delay's roots and the lifted loop
+        k, d = loop.delay
+        analysis = delay_stability(lin, k=k, tau=d / rate, rate_hz=rate)
         assert analysis.sampled is not None
         z = np.asarray(analysis.sampled.eigenvalues)
         return LoopSummary(
-            bool(analysis.stable),
-            float(analysis.sampled.spectral_radius),
-            _modes(z, rate),
+            bool(analysis.stable), float(analysis.sampled.spectral_radius), _modes(z, rate)
         )
-    K = np.zeros(model.n_states)
-    if isinstance(controller, _core.StateFeedbackController):
-        K = np.asarray(controller.gain, dtype=float).ravel()
-    elif isinstance(controller, _core.PdController):
-        K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
-    elif name != "open":
-        raise InvalidParameterError(
-            f"controller {name}: its loop is not one linear map (PD, DFS or state feedback)"
-        )
-    zoh = _core.zoh_discretize(A, B[:, 0], 1.0 / rate)
-    z = np.linalg.eigvals(zoh.Phi - np.outer(zoh.Gamma, K))
-    s = np.linalg.eigvals(A - B @ K[None, :])
-    # strictly inside: the open loop's rigid root s = 0 (z = 1) is marginal, not stable
-    scale = max(1.0, float(np.abs(s).max()))
-    return LoopSummary(
-        bool(np.all(s.real < -1e-12 * scale)),
-        float(np.abs(z).max()),
-        _modes(z, rate),
-    )
+    sampled = loop.sampled(lin, rate)
+    s = loop.continuous_eigenvalues(lin)
+    continuous = None
+    if s is not None:
+        # strictly inside: the open loop's rigid root s = 0 (z = 1) is marginal, not stable
+        scale = max(1.0, float(np.abs(s).max()))
+        continuous = bool(np.all(s.real < -1e-12 * scale))
+    return LoopSummary(continuous, sampled.spectral_radius, _modes(sampled.eigenvalues, rate))
 
 
 def free_hub_rest(scenario: Scenario) -> tuple[float, float | None, float | None]:

@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from flexarm import _core, controllers
+from flexarm import _core, controllers, plants
 from flexarm.exceptions import ScenarioError
 from flexarm.scenario_tables import (
     INITIAL_STATE_ORDERS,
@@ -136,7 +136,7 @@ _MODEL_CACHE_SIZE = 256
 #: overrides did not touch.
 _DERIVED_FROM: dict[str, frozenset[str]] = {
     "model": frozenset({"beam", "model"}),
-    "nonlinear_model": frozenset({"beam", "model"}),
+    "plant_model": frozenset({"beam", "model"}),
     "initial_state": frozenset({"initial_state", "model"}),
     "signals": frozenset(
         {"beam", "model", "simulation", "reference", "disturbance", "noise", "actuator"}
@@ -225,8 +225,23 @@ class Scenario:
         return value
 
     @property
+    def _amm_based(self) -> bool:
+        """Whether the plant is built on the AMM model of [beam] and [model]."""
+        return plants.get(self.tables.model.kind).uses_amm
+
+    @property
     def n_modes(self) -> int:
-        return self.tables.model.n_modes
+        """Flexible modes of the plant's state [theta, q, theta', q'] (``model.n_modes`` for
+        the AMM-based plants). @raises ScenarioError for a plant in another state basis."""
+        if self._amm_based:
+            return self.tables.model.n_modes
+        return self.linearization.require_block_order("this")
+
+    @property
+    def n_states(self) -> int:
+        if self._amm_based:
+            return 2 * (self.tables.model.n_modes + 1)
+        return self.linearization.n_states
 
     @property
     def rate_hz(self) -> float:
@@ -263,7 +278,20 @@ class Scenario:
     @cached_property
     def model(self) -> _core.AmmModel:
         """The AMM model of this scenario (built once, and shared by scenarios with the same
-        [beam] and [model] tables: the model is immutable)."""
+        [beam] and [model] tables: the model is immutable): the plants ``linear`` and
+        ``nonlinear`` are built on it, and the paper's study needs it.
+
+        Raises
+        ------
+        ScenarioError
+            For a plant that has none (``model.kind = 'statespace'``): what needs the beam
+            (mode shapes, the exact beam, the paper's study) cannot run on it."""
+        if not self._amm_based:
+            raise ScenarioError(
+                f"this needs the assumed-modes model of the arm ([beam], model.n_modes), but "
+                f"model.kind = '{self.tables.model.kind}' is {self.plant_model.description}; "
+                "use model.kind = 'linear' or 'nonlinear'"
+            )
         key = json.dumps([self.data["beam"], self.data["model"]], sort_keys=True)
         model = _MODEL_CACHE.get(key)
         if model is None:
@@ -277,47 +305,65 @@ class Scenario:
         return model
 
     @cached_property
-    def nonlinear_model(self) -> _core.NonlinearModel:
-        """The complete model of the same arm (docs/theory.md, Sec. 6), with [model] gravity."""
-        return _core.NonlinearModel.from_linear(self.model, gravity=self.tables.model.gravity)
+    def plant_model(self) -> plants.PlantModel:
+        """The plant of ``model.kind`` (its module in :mod:`flexarm.plants`): the one place
+        the plant is chosen."""
+        return plants.get(self.tables.model.kind).build(self)
 
     @property
-    def plant(self) -> _core.AmmModel | _core.NonlinearModel:
-        """What the loop drives, by ``model.kind``: the AMM model (linear, the fast step-map
-        path) or the nonlinear model (a general plant: stage-by-stage RK4 or CVODE). The one
-        place the plant is chosen; the controllers are designed on :attr:`model`."""
-        return self.model if self.tables.model.kind == "linear" else self.nonlinear_model
+    def plant(self) -> Any:
+        """What the loop drives (``_core.simulate``'s ``model``)."""
+        return self.plant_model.loop_plant
+
+    @property
+    def linearization(self) -> plants.Linearization:
+        """The plant linearised at rest: what the controllers are designed on."""
+        return self.plant_model.linearization
 
     @cached_property
     def initial_state(self) -> np.ndarray:
         """x0 in the model's block order [theta, q, theta', q']."""
         s = self.tables.initial_state
-        return read_state_vector(s.values, s.order, self.n_modes, "initial_state.values")
+        lin_modes = None if self._amm_based else self.linearization.n_modes
+        if self._amm_based or lin_modes is not None:
+            return read_state_vector(s.values, s.order, self.n_modes, "initial_state.values")
+        n = self.linearization.n_states
+        if s.order != "block" or len(s.values) != n:
+            raise ScenarioError(
+                f"initial_state.values must have the plant's {n} states in its own order "
+                f"(order = 'block'), got {len(s.values)} in order '{s.order}'"
+            )
+        return np.asarray(s.values, dtype=float)
 
     @cached_property
     def signals(self) -> dict[str, Any]:
         """The loop's signals from [reference], [disturbance], [noise] and [actuator], as
         ``_core.simulate`` keywords (empty at the defaults: the fast path)."""
         try:
-            return loop_signals(self.tables, self.model, self.rate_hz, self.duration_s)
+            return loop_signals(self.tables, self.linearization, self.rate_hz, self.duration_s)
         except ValueError as err:
             raise ScenarioError(f"[reference]: {err}") from None
 
     def effective(self) -> dict[str, Any]:
         """The values the model actually uses, including those derived from the options (and
         those each controller module derives from its table)."""
-        model = self.model
-        beam = model.beam
-        out: dict[str, Any] = {
-            "area_moment_m4": beam.second_moment,
-            "beam_mass_kg": beam.beam_mass,
-            "beam_inertia_kg_m2": beam.beam_inertia,
-            "rayleigh_alpha_per_s": model.rayleigh_alpha,
-            "rayleigh_beta_s": model.rayleigh_beta,
-            "damping_ratios": model.damping_ratios.tolist(),
-            "natural_frequencies_hz": (model.natural_frequencies / (2 * math.pi)).tolist(),
+        lin = self.linearization
+        out: dict[str, Any] = {"plant": self.plant_model.description}
+        if self.plant_model.amm is not None:
+            model = self.plant_model.amm
+            beam = model.beam
+            out |= {
+                "area_moment_m4": beam.second_moment,
+                "beam_mass_kg": beam.beam_mass,
+                "beam_inertia_kg_m2": beam.beam_inertia,
+                "rayleigh_alpha_per_s": model.rayleigh_alpha,
+                "rayleigh_beta_s": model.rayleigh_beta,
+            }
+        out |= {
+            "damping_ratios": lin.damping_ratios.tolist(),
+            "natural_frequencies_hz": (lin.natural_frequencies / (2 * math.pi)).tolist(),
             "initial_state_block_order": self.initial_state.tolist(),
-            "state_order": state_names(self.n_modes),
+            "state_order": list(lin.states),
         }
         for c in controllers.registry().values():
             if c.effective is not None:
@@ -341,32 +387,24 @@ class Scenario:
         if changed("simulation", "model"):
             try:  # sizes before anything is allocated (docs/limits.md)
                 _core.limits.check_run_size(
-                    sim.duration_s, sim.rate_hz, float(sim.substeps), 2 * (self.n_modes + 1)
+                    sim.duration_s, sim.rate_hz, float(sim.substeps), self.n_states
                 )
             except ValueError as err:
                 raise ScenarioError(f"[simulation]: {err}") from None
+        kind = plants.get(self.tables.model.kind)
+        if changed("model") and kind.validate is not None:
+            kind.validate(self)
+        try:
+            self.plant_model  # noqa: B018 - physical checks live in the C++ model and _check_derived
+        except ValueError as err:
+            raise ScenarioError(str(err)) from None
         self.initial_state  # noqa: B018 - its length against n_modes
         # a controller's check reads its own table and the plant's (Controller.validate)
         plant = touched is None or any(not t.startswith("controllers.") for t in touched)
         for c in controllers.registry().values():
             if c.validate is not None and (plant or changed(f"controllers.{c.table}")):
                 c.validate(self)
-        try:
-            self.model  # noqa: B018 - physical checks live in the C++ model and _check_derived
-        except ValueError as err:
-            raise ScenarioError(str(err)) from None
         self.signals  # noqa: B018 - a reference profile its limits cannot realise
-        m = self.tables.model
-        if m.kind == "linear" and m.gravity != 0.0:
-            raise ScenarioError(
-                f"model.gravity = {m.gravity:g} m/s^2 needs model.kind = 'nonlinear' (the "
-                "linear AMM is the arm in the horizontal plane); set model.kind or gravity = 0"
-            )
-        if m.kind == "nonlinear" and m.n_modes > _core.NonlinearModel.MAX_MODES:
-            raise ScenarioError(
-                f"model.n_modes = {m.n_modes} is more than the nonlinear model's "
-                f"{_core.NonlinearModel.MAX_MODES} (its fixed-size kernel)"
-            )
 
 
 def _check_derived(model: _core.AmmModel) -> None:

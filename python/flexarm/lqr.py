@@ -506,7 +506,8 @@ def compare_gains(
 
     Parameters
     ----------
-    model : AmmModel
+    model : AmmModel or Linearization
+        The plant (its A and B).
     Q, R : array_like
         The weights, as for :func:`care`.
     paper_gain : array_like, shape (n,)

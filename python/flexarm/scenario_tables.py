@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
-from flexarm import _core, controllers
+from flexarm import _core, controllers, plants
 from flexarm.exceptions import ScenarioError
 from flexarm.schema import param, read_table, short_repr, table_defaults
 from flexarm.signals import ActuatorTable, DisturbanceTable, NoiseTable, ReferenceTable
@@ -90,13 +90,15 @@ class DampingTable:
 
 @dataclass(frozen=True)
 class ModelTable:
-    """``[model]``: the assumed-modes model, and the plant the loop drives with it."""
+    """``[model]``: the plant the loop drives (``kind``), and the assumed-modes model of the
+    arm (the plants ``linear`` and ``nonlinear`` are built on it)."""
 
     kind: str = param(
         "linear",
-        "the plant: the paper's linear AMM, or the complete model of docs/theory.md, Sec. 6 "
-        "(controllers are designed on the linear model either way)",
-        choices=("linear", "nonlinear"),
+        "the plant (a module of flexarm.plants): the paper's linear AMM, the complete model of "
+        "docs/theory.md, Sec. 6, or a state-space plant; controllers are designed on its "
+        "linearisation at rest (the linear AMM for the first two)",
+        choices=plants.kinds(),
     )
     gravity: float = param(
         0.0, "g, m/s^2, in the plane of motion (nonlinear only; 0: horizontal plane)", lo=0.0
@@ -257,7 +259,7 @@ def as_data(value: Any) -> Any:
     if isinstance(value, Mapping):
         return {k: as_data(v) for k, v in value.items()}
     if isinstance(value, tuple):
-        return list(value)
+        return [list(v) if isinstance(v, tuple) else v for v in value]  # rows of a matrix
     return value
 
 

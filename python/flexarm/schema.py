@@ -171,7 +171,9 @@ def _hints(cls: type) -> dict[str, Any]:
 class _Field:
     """A table field, compiled once per dataclass: how to read and check its value."""
 
-    kind: str  # 'table', 'bool', 'str', 'int', 'float', 'tuple' (numbers) or 'strings'
+    # 'table', 'bool', 'str', 'int', 'float', 'tuple' (numbers), 'matrix' (rows of numbers of
+    # one length) or 'strings'
+    kind: str
     table: Any  # the nested dataclass of a 'table'
     choices: tuple[str, ...] | None
     limits: dict[str, Any]
@@ -184,8 +186,15 @@ def _compiled(cls: type) -> dict[str, _Field]:
         hint = _hints(cls)[f.name]
         if dataclasses.is_dataclass(hint):
             kind = "table"
-        elif typing.get_origin(hint) is tuple:  # tuple[float, ...] or tuple[str, ...]
-            kind = "strings" if typing.get_args(hint)[0] is str else "tuple"
+        elif typing.get_origin(hint) is tuple:  # tuple[float, ...], tuple[str, ...] or rows
+            entry = typing.get_args(hint)[0]
+            kind = (
+                "strings"
+                if entry is str
+                else "matrix"
+                if typing.get_origin(entry) is tuple
+                else "tuple"
+            )
         elif hint in (bool, str, int, float):
             kind = hint.__name__
         else:  # pragma: no cover - a schema author's mistake
@@ -231,6 +240,17 @@ def _read_value(key: str, spec: _Field, value: Any, error: type[Exception]) -> A
                 allowed = ", ".join(spec.choices)
                 raise error(f"{key} entries must be among {allowed}; got {short_repr(v)}")
         return tuple(value)
+    if kind == "matrix":
+        if not isinstance(value, (list, tuple)) or not all(
+            isinstance(row, (list, tuple)) and all(_is_number(v) for v in row) for row in value
+        ):
+            raise error(f"{key} must be a list of rows of numbers, got {short_repr(value)}")
+        rows = tuple(tuple(float(v) for v in row) for row in value)
+        if len({len(row) for row in rows}) > 1:
+            raise error(f"{key} must have rows of one length, got lengths {[len(r) for r in rows]}")
+        if not all(math.isfinite(v) for row in rows for v in row):
+            raise error(f"{key} must be finite")
+        return rows
     # tuple of numbers
     if not isinstance(value, (list, tuple)) or not all(_is_number(v) for v in value):
         raise error(f"{key} must be a list of numbers, got {short_repr(value)}")

@@ -108,23 +108,24 @@ def shaper(
 
 
 def model_shaper(kind: str, model: Any, modes: int = 1, vtol: float = 0.05) -> Shaper:
-    """The shaper of ``kind`` for the first ``modes`` flexible modes of an AMM model, at their
+    """The shaper of ``kind`` for the first ``modes`` flexible modes of a model, at their
     natural frequencies and damping ratios (those ``flexarm modes`` prints).
 
     Parameters
     ----------
     kind : str
         As for :func:`shaper`.
-    model : AmmModel
-        E.g. ``scenario.model``.
+    model : AmmModel or Linearization
+        E.g. ``scenario.linearization`` (or ``scenario.model``).
     modes : int
-        How many modes, from the first, 1 <= modes <= model.n_modes.
+        How many modes, from the first, 1 <= modes <= the model's flexible modes.
     vtol : float
         As for :func:`shaper`.
     """
-    if not (isinstance(modes, int) and 1 <= modes <= model.n_modes):
+    available = int(np.asarray(model.natural_frequencies).size)
+    if not (isinstance(modes, int) and 1 <= modes <= available):
         raise InvalidParameterError(
-            f"modes must be an integer in [1, {model.n_modes}] (the model's modes), got {modes!r}"
+            f"modes must be an integer in [1, {available}] (the model's modes), got {modes!r}"
         )
     frequencies = np.asarray(model.natural_frequencies)[:modes] / (2 * np.pi)
     return shaper(kind, frequencies, np.asarray(model.damping_ratios)[:modes], vtol)

@@ -159,12 +159,13 @@ def sample_times(rate_hz: float, duration_s: float) -> np.ndarray:
 
 def reference_profile(table: ReferenceTable, model: Any) -> Any:
     """The table's profile (``flexarm.reference``), or None for kind "none". A bang-bang
-    move uses the model's rigid-body inertia J = M[0, 0] about the hub."""
+    move uses the plant's rigid-body inertia J about the hub (M[0, 0] of the AMM;
+    ``model`` is the plant's :class:`~flexarm.plants.Linearization`)."""
     if table.kind == "none":
         return None
     limits = {key: getattr(table, key) for key in _PROFILE_KEYS[table.kind]}
     if table.kind == "bang_bang":
-        limits["inertia"] = float(np.asarray(model.mass)[0, 0])
+        limits["inertia"] = model.require_rigid_inertia("reference.kind = 'bang_bang'")
     return reference(table.kind, table.angle, start_time_s=table.start_s, **limits)
 
 
@@ -227,8 +228,9 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     ----------
     tables : ScenarioTables
         Read from ``reference``, ``disturbance``, ``noise`` and ``actuator``.
-    model : AmmModel
-        For the rigid inertia of a bang-bang reference and the modes of a shaper.
+    model : Linearization
+        The plant's (``Scenario.linearization``): the rigid inertia of a bang-bang reference
+        and the modes of a shaper.
     rate_hz, duration_s : float
         The loop's rate (Hz) and length (s).
     """

@@ -15,6 +15,7 @@ import numpy as np
 
 from flexarm import _core, controllers
 from flexarm.config import Scenario, state_names
+from flexarm.controllers.realization import realize
 from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
 from flexarm.signals import tracked_reference
 
@@ -142,7 +143,7 @@ def check_run_size(scenario: Scenario, runs: int = 1) -> None:
         scenario.duration_s,
         scenario.rate_hz,
         float(scenario.substeps),
-        scenario.model.n_states,
+        scenario.n_states,
         float(max(runs, 1)),
     )
 
@@ -177,8 +178,10 @@ class Trajectory:
     Attributes
     ----------
     controller : str
+    n_modes : int
+        The flexible modes of a state in block order; 0 for a plant in another basis.
     time : ndarray (N+1,), s
-    states : ndarray (N+1, 2 (n+1)), block order [theta, q, theta', q']
+    states : ndarray (N+1, n_states): the plant's (AMM: block order [theta, q, theta', q'])
     control : ndarray (N+1,), N m; u_k is held over [t_k, t_k+1)
     outputs : ndarray (N+1, 4): hub angle (rad), hub velocity (rad/s), tip deflection (m),
         tip displacement L theta + w(L) (m)
@@ -188,6 +191,8 @@ class Trajectory:
     reference : ndarray (N+1,) or None
         The hub-angle reference the controller tracked, r(t_k) (rad), shaped when the
         scenario's ``reference.shaper`` is set, when the scenario has one.
+    state_labels : tuple of str or None
+        The names of the states (the plant's); None: those of the block order.
     """
 
     controller: str
@@ -198,6 +203,7 @@ class Trajectory:
     outputs: np.ndarray
     measurements: np.ndarray | None = None
     reference: np.ndarray | None = None
+    state_labels: tuple[str, ...] | None = None
 
     @property
     def theta(self) -> np.ndarray:
@@ -226,7 +232,7 @@ class Trajectory:
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """CSV columns: t, the states, u, tip_deflection (SI units)."""
-        names = ["t", *state_names(self.n_modes), "u", "tip_deflection"]
+        names = ["t", *(self.state_labels or state_names(self.n_modes)), "u", "tip_deflection"]
         table = np.column_stack([self.time, self.states, self.control, self.tip_deflection])
         return names, table
 
@@ -263,63 +269,46 @@ def run_many(
         elif kind is not None:
             raise FlexarmError(f"{name}: {error}")
     return {
-        name: batch_trajectory(result, i, name, scenario.n_modes, signals)
+        name: batch_trajectory(result, i, name, scenario)
         for i, name in enumerate(controllers)
         if failed is None or name not in failed
     }
 
 
 def batch_trajectory(
-    result: Mapping[str, Any], i: int, controller: str, n_modes: int, signals: Mapping[str, Any]
+    result: Mapping[str, Any], i: int, controller: str, scenario: Scenario
 ) -> Trajectory:
-    """Item ``i`` of a ``_core.simulate_batch(..., states=True)`` result as a Trajectory;
-    ``signals`` are the item's (its tracked reference)."""
+    """Item ``i`` of a ``_core.simulate_batch(..., states=True)`` result, a run of
+    ``scenario``'s plant and signals, as a Trajectory."""
     return Trajectory(
         controller,
-        n_modes,
+        scenario.linearization.n_modes or 0,
         result["time"],
         result["states"][i],
         result["control"][i],
         result["outputs"][i],
         result["measurements"][i] if "measurements" in result else None,
-        tracked_reference(signals),
+        tracked_reference(scenario.signals),
+        scenario.linearization.states,
     )
 
 
 def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None:
-    """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
-    sampled loop is one matrix: PD (also with feed-forward, whose feedback is the PD) and state
-    feedback (eig(Phi - Gamma K), Phi and Gamma the exact zero-order hold) and DFS (the lifted
-    loop, its persistent root z = 1 left out).
-    None for the others (open loop, saturation, sums), whose loop is not judged here, and for
-    PD and state feedback under a computation delay (``[actuator] delay_samples``), and for
-    a nonlinear plant (the linear loop is only its motion near rest; its run is stopped at
-    the divergence bound instead)."""
-    if scenario.tables.model.kind != "linear":
+    """The spectral radius of the controller's loop on the scenario's plant sampled at the
+    scenario's rate (exact zero-order hold, the computation delay of ``[actuator]``
+    included), from the law's realisation (:mod:`flexarm.controllers.realization`; DFS: the
+    lifted loop without its persistent root z = 1). None where that radius does not decide
+    whether a run stays bounded: a law without a linear loop or beyond its linear range (a
+    saturation), and a nonlinear plant (the linear loop is only its motion near rest; its
+    run is stopped at the divergence bound instead)."""
+    if not scenario.plant_model.is_linear:
         return None
-    model = scenario.model
-    computation_delay = scenario.tables.actuator.delay_samples
-    if isinstance(controller, _core.DelayedFeedbackController):
-        loop = _core.dfs_delay_loop(model, controller.gain)
-        result = _core.analyze_sampled_loop(
-            loop,
-            controller.delay_samples,
-            scenario.rate_hz,
-            computation_delay_samples=computation_delay,
-        )
-        return float(result.spectral_radius)
-    if computation_delay > 0:
+    lin = scenario.linearization
+    loop = realize(controller, lin)
+    if loop is None or loop.saturates:
         return None
-    if isinstance(controller, _core.StateFeedbackController):
-        K = np.asarray(controller.gain, dtype=float).ravel()
-    elif isinstance(controller, (_core.PdController, _core.PdFeedforwardController)):
-        K = np.zeros(model.n_states)
-        K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
-    else:
-        return None
-    from flexarm.lqr import analyse_gain  # SciPy: imported only where a gain is judged
-
-    return float(analyse_gain(model, K, scenario.rate_hz).sampled_spectral_radius)
+    delay = scenario.tables.actuator.delay_samples
+    return loop.sampled(lin, scenario.rate_hz, delay).spectral_radius
 
 
 def run(scenario: Scenario, controller: str) -> Trajectory:
@@ -364,11 +353,12 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
         raise NumericalError(f"controller {controller}: {err}") from None
     return Trajectory(
         controller,
-        scenario.n_modes,
+        scenario.linearization.n_modes or 0,
         result["time"],
         result["states"],
         result["control"],
         result["outputs"],
         result.get("measurements"),
         tracked_reference(scenario.signals),
+        scenario.linearization.states,
     )

@@ -8,10 +8,9 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from flexarm import _core
 from flexarm.config import Scenario
+from flexarm.controllers.realization import realize
 from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
 from flexarm.simulation import (
     Trajectory,
@@ -53,32 +52,10 @@ def slew_scenario(
     values are skipped), e.g. ``{"reference.shaper": "zvd"}``."""
     extra: dict[str, Any] = dict(DEFAULT_SLEW) if uses_default_slew(scenario) else {}
     if from_rest:
-        extra["initial_state.values"] = [0.0] * scenario.model.n_states
+        extra["initial_state.values"] = [0.0] * scenario.n_states
         extra["initial_state.order"] = "block"
     extra.update({k: v for k, v in (overrides or {}).items() if v is not None})
     return scenario.with_overrides(extra) if extra else scenario
-
-
-def _feedback_gain(model: Any, law: Any) -> np.ndarray:
-    """K of u = -K x + (terms in r) for the laws whose feedback is a constant gain."""
-    K = np.zeros(model.n_states)
-    w = model.hub_velocity_index
-    if isinstance(law, _core.SumController):
-        return sum((_feedback_gain(model, part) for part in law.parts), K)
-    if isinstance(law, _core.StateFeedbackController):
-        return np.asarray(law.gain, dtype=float).ravel()
-    if isinstance(
-        law, (_core.PdController, _core.PdFeedforwardController, _core.PdSaturatedController)
-    ):
-        K[0], K[w] = law.kp, law.kd  # saturated: its linear range
-        return K
-    if isinstance(law, _core.OpenLoop):
-        return K
-    raise InvalidParameterError(
-        f"the closed-loop modes are computed for PD and state-feedback laws (and their sums), "
-        f"not for {law.name!r} (a delay has infinitely many roots): design the shaper on the "
-        "model's modes or given frequencies instead (flexarm maneuver --design-on scenario)"
-    )
 
 
 def closed_loop_modes(scenario: Scenario, controller: str) -> list[tuple[float, float]]:
@@ -90,12 +67,18 @@ def closed_loop_modes(scenario: Scenario, controller: str) -> list[tuple[float, 
     Raises
     ------
     InvalidParameterError
-        For a law without a constant feedback gain (delayed feedback).
+        For a law without a constant feedback gain (delayed feedback, LQG's filter).
     """
-    model = scenario.model
-    K = _feedback_gain(model, make_controller(scenario, controller))
-    A, b = np.asarray(model.A), np.asarray(model.B)[:, 0]
-    roots = np.linalg.eigvals(A - np.outer(b, K))
+    lin = scenario.linearization
+    loop = realize(make_controller(scenario, controller), lin)
+    roots = None if loop is None else loop.continuous_eigenvalues(lin)
+    if roots is None:
+        raise InvalidParameterError(
+            f"the closed-loop modes are computed for laws with a constant feedback gain (PD, "
+            f"state feedback and their sums), not for {controller!r} (a delay has infinitely "
+            "many roots, a filter a state of its own): design the shaper on the model's modes "
+            "or given frequencies instead (flexarm maneuver --design-on scenario)"
+        )
     pairs = [(abs(z) / (2 * math.pi), -z.real / abs(z)) for z in roots if z.imag > 0]
     return sorted(pairs)
 
@@ -155,16 +138,16 @@ def run_slews(
     opts = options(first)
     for label, s in runs.items():
         plant = (plants or {}).get(label, s)
-        if options(s) != opts or s.n_modes != first.n_modes or plant.n_modes != first.n_modes:
+        if options(s) != opts or s.n_states != first.n_states or plant.n_states != first.n_states:
             raise InvalidParameterError(
-                f"slew {label!r}: every variant must have the simulation options and modes of "
-                f"the first ({opts}, {first.n_modes} modes)"
+                f"slew {label!r}: every variant must have the simulation options and states of "
+                f"the first ({opts}, {first.n_states} states)"
             )
     _core.limits.check_run_size(
         first.duration_s,
         first.rate_hz,
         float(first.substeps),
-        first.model.n_states,
+        first.n_states,
         float(len(scenarios)),
     )
     plants = plants or {}
@@ -188,6 +171,6 @@ def run_slews(
         if kind is not None:
             raise FlexarmError(f"slew {label!r} under {controller}: {error}")
     return {
-        label: batch_trajectory(result, i, controller, s.n_modes, s.signals)
+        label: batch_trajectory(result, i, controller, s)
         for i, (label, s) in enumerate(runs.items())
     }

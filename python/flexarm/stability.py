@@ -29,6 +29,7 @@ import numpy as np
 from flexarm import _core
 from flexarm import validate as check
 from flexarm.exceptions import InvalidParameterError
+from flexarm.plants import as_linearization
 from flexarm.schema import check_number
 from flexarm.simulation import call_interruptibly
 
@@ -320,9 +321,14 @@ def _delay(tau: Any) -> float:
     return float(check_number("tau (s)", tau, lo=0.0))
 
 
+def _hub_loop(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, b, c) of the plant's hub-angle loop: b the torque column, c the hub-angle row."""
+    lin = as_linearization(model)
+    return lin.A, lin.B[:, 0], lin.output_row("hub_angle")
+
+
 def _model_loop(model: Any, k: Any, kp: Any, kd: Any, g: Any) -> tuple[Any, dict[str, float]]:
-    if not isinstance(model, _core.AmmModel):
-        raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
+    A, b, c = _hub_loop(model)
     if k is not None:
         if g is not None or kp is not None or kd:
             raise InvalidParameterError(
@@ -330,15 +336,18 @@ def _model_loop(model: Any, k: Any, kp: Any, kd: Any, g: Any) -> tuple[Any, dict
                 "(u = -(kp theta + kd theta') - g theta(t - tau)), not both"
             )
         kk = _real("k", k)
-        return _core.dfs_delay_loop(model, kk), {"k": kk, "kp": kk, "kd": 0.0, "g": -kk}
+        if kk == 0.0:
+            raise InvalidParameterError(
+                "the DFS gain k must be finite and non-zero (k = 0 leaves no delayed loop), got 0"
+            )
+        return _core.delay_loop(A, b, c, kk, 0.0, -kk), {"k": kk, "kp": kk, "kd": 0.0, "g": -kk}
     if g is None:
         raise InvalidParameterError(
             "the model has no delayed loop: give the DFS gain k, or the delayed gain g of "
             "u = -(kp theta + kd theta') - g theta(t - tau)"
         )
     kpp, kdd, gg = _real("kp", kp or 0.0), _real("kd", kd or 0.0), _real("g", g)
-    ss_c = np.asarray(model.C)[0]
-    loop = _core.delay_loop(model.A, model.B[:, 0], ss_c, kpp, kdd, gg)
+    loop = _core.delay_loop(A, b, c, kpp, kdd, gg)
     return loop, {"kp": kpp, "kd": kdd, "g": gg}
 
 
@@ -413,7 +422,8 @@ def delay_stability(
 
     Parameters
     ----------
-    model : AmmModel
+    model : AmmModel or Linearization
+        The plant (``scenario.linearization``); the loop closes on its hub angle.
     k : float, optional
         DFS gain, N m/rad: u = -k (theta(t) - theta(t - tau)) (paper Sec. 4.1).
     tau : float, optional
@@ -523,7 +533,7 @@ def stability_chart(
 
     Parameters
     ----------
-    model : AmmModel
+    model : AmmModel or Linearization
     gains : array_like
         DFS gains k, N m/rad, non-zero.
     delays : array_like
@@ -551,18 +561,14 @@ def stability_chart(
         For an empty grid, a zero or non-finite gain, a negative delay, or neither
         ``continuous`` nor ``sampled``.
     """
-    if not isinstance(model, _core.AmmModel):
-        raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
+    A, b, c = _hub_loop(model)
     k, t = _vector("gains", gains), _vector("delays", delays)
-    n = model.n_states
-    c = np.zeros(n)
-    c[0] = 1.0
     fs = float(check_number("rate_hz", rate_hz, lo=0.0, lo_open=True))
     r = call_interruptibly(
         f"stability chart of {k.size} x {t.size} points",
         _core.stability_chart,
-        model.A,
-        model.B[:, 0],
+        A,
+        b,
         c,
         -c,
         k,
@@ -588,7 +594,7 @@ def sampled_gain_boundary(
 
     Parameters
     ----------
-    model : AmmModel
+    model : AmmModel or Linearization
     tau : float
         Delay, s, >= 0.
     rate_hz : float
@@ -606,18 +612,16 @@ def sampled_gain_boundary(
     Raises
     ------
     InvalidParameterError
-        For a model that is not an AmmModel, a negative delay, a bad rate or gain range.
+        For a model that is neither an AmmModel nor a Linearization, a negative delay, a bad
+        rate or gain range.
     """
-    if not isinstance(model, _core.AmmModel):
-        raise InvalidParameterError(f"model must be a flexarm.AmmModel, got {type(model).__name__}")
+    A, b, c = _hub_loop(model)
     fs = float(check_number("rate_hz", rate_hz, lo=0.0, lo_open=True))
     d = max(1, round(_delay(tau) * fs))
     lo, hi = _real("k_lo", k_lo), _real("k_hi", k_hi)
     if not lo < hi:
         raise InvalidParameterError(f"k_lo must be < k_hi, got k_lo = {lo:g}, k_hi = {hi:g}")
-    c = np.zeros(model.n_states)
-    c[0] = 1.0
-    return _core.sampled_gain_boundary(model.A, model.B[:, 0], c, -c, fs, d, lo, hi)
+    return _core.sampled_gain_boundary(A, b, c, -c, fs, d, lo, hi)
 
 
 def roots_versus_delay(
@@ -627,7 +631,7 @@ def roots_versus_delay(
 
     Parameters
     ----------
-    model : AmmModel
+    model : AmmModel or Linearization
     k : float
         DFS gain, N m/rad.
     delays : array_like

@@ -99,12 +99,14 @@ def verify_controller(
         the fastest flexible mode); 'rk4_refused' / 'cvode_unavailable' (messages, or None).
         With ``history``, also 'time' and the per-sample error histories (not JSON-sized).
     """
-    if scenario.tables.model.kind != "linear":
+    plant = scenario.plant_model
+    if not plant.is_linear or plant.amm is None:
         raise InvalidParameterError(
             "verify compares the integrators with the exact zero-order hold of the linear "
-            f"model; model.kind = '{scenario.tables.model.kind}' has none (its RK4 and CVODE "
-            "runs are checked by energy and momentum, docs/nonlinear.md); use model.kind = "
-            "'linear'"
+            f"AMM model, with the laws written out on its states; model.kind = "
+            f"'{scenario.tables.model.kind}' ({plant.description}) has none (the nonlinear "
+            "model's RK4 and CVODE runs are checked by energy and momentum, "
+            "docs/nonlinear.md); use model.kind = 'linear'"
         )
     check_run_size(scenario, runs=4)  # exact, RK4 at 1 and 2 x substeps, CVODE: at once
     model = scenario.model

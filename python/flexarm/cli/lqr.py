@@ -8,7 +8,6 @@ from typing import Any
 import numpy as np
 
 from flexarm.cli.common import add_scenario_arguments, emit_json, scenario_from_args
-from flexarm.config import state_names
 from flexarm.controllers.lqr import compare_with_paper
 from flexarm.exceptions import InvalidParameterError
 from flexarm.lqr import GainAnalysis, modal_table, paper_weights
@@ -84,14 +83,16 @@ def run(args: argparse.Namespace) -> int:
         emit_json(
             {
                 **c.to_dict(),
-                "state_order": state_names(scenario.n_modes),
+                "state_order": list(scenario.linearization.states),
                 "scenario": scenario.to_json(),
             }
         )
         return 0
     r = c.result
+    plant = scenario.plant_model
+    on = "the AMM model" if plant.amm is not None else plant.description
     print(
-        f"LQR on the AMM model ({scenario.n_modes} modes): Q = diag({np.diag(c.Q).tolist()}), "
+        f"LQR on {on} ({scenario.n_modes} modes): Q = diag({np.diag(c.Q).tolist()}), "
         f"R = {c.R[0, 0]:g}"
     )
     print(
@@ -102,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
         f"\n{'state':>10} {'designed K':>12} {'paper K':>12}   (paper's gain read in "
         f"'{c.paper_order}' order)"
     )
-    for name, k, kp in zip(state_names(scenario.n_modes), c.designed.K, c.paper.K, strict=True):
+    names = scenario.linearization.states
+    for name, k, kp in zip(names, c.designed.K, c.paper.K, strict=True):
         print(f"{name:>10} {k:>12.5g} {kp:>12.5g}")
     print(
         f"K_theta = {c.designed.K[0]:.6g}; sqrt(Q_theta,theta / R) = "

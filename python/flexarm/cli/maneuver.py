@@ -120,8 +120,7 @@ def run(args: argparse.Namespace) -> int:
     main = trajectories[kind if kind != "none" else "unshaped"]
     if args.csv is not None:
         atomic_write(args.csv, lambda stream: _write_csv(main, stream))
-    model = shaped.model
-    freqs = [f / (2 * math.pi) for f in model.natural_frequencies]
+    freqs = [f / (2 * math.pi) for f in shaped.linearization.natural_frequencies]
     if args.json:
         emit_json(
             {
@@ -145,10 +144,11 @@ def run(args: argparse.Namespace) -> int:
         f"controller {args.controller}: {DESCRIPTIONS[args.controller]}; "
         f"{'from the scenario x0' if args.from_x0 else 'from rest'}"
     )
+    lin = shaped.linearization
     print(
-        f"model: {model.n_modes} modes, "
+        f"model: {lin.n_flexible_modes} modes, "
         + ", ".join(
-            f"{f:.4g} Hz (zeta {z:.3g})" for f, z in zip(freqs, model.damping_ratios, strict=True)
+            f"{f:.4g} Hz (zeta {z:.3g})" for f, z in zip(freqs, lin.damping_ratios, strict=True)
         )
         + f"; {shaped.duration_s:g} s at {shaped.rate_hz:g} Hz"
     )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import Any
 
 import numpy as np
 
@@ -33,8 +34,33 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
+def _plant_modes(scenario: Any, args: argparse.Namespace) -> int:
+    """A plant given by matrices: its flexible modes from the eigenvalues of A."""
+    if args.exact or args.spin_rate is not None:
+        scenario.model  # noqa: B018 - the ScenarioError that says the beam is needed
+    lin = scenario.linearization
+    freqs = lin.natural_frequencies / (2 * math.pi)
+    if args.json:
+        emit_json(
+            {
+                "frequencies_hz": freqs,
+                "damping_ratios": lin.damping_ratios,
+                "plant": scenario.plant_model.description,
+                "scenario": scenario.to_json(),
+            }
+        )
+        return 0
+    print(f"{scenario.plant_model.description}: {lin.n_flexible_modes} oscillatory modes of A")
+    print(f"{'mode':>4} {'frequency (Hz)':>15} {'(rad/s)':>10} {'damping ratio':>14}")
+    for i, (f, z) in enumerate(zip(freqs, lin.damping_ratios, strict=True), start=1):
+        print(f"{i:>4} {f:>15.4f} {2 * math.pi * f:>10.2f} {z:>14.4f}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args)
+    if scenario.plant_model.amm is None:
+        return _plant_modes(scenario, args)
     model = scenario.model
     freqs = model.natural_frequencies / (2 * math.pi)
     result = {

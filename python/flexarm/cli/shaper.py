@@ -73,7 +73,9 @@ def run(args: argparse.Namespace) -> int:
     if args.model_modes is not None:
         if args.damping is not None:
             raise InvalidParameterError("--damping goes with --frequency, not --model-modes")
-        s = model_shaper(args.kind, scenario_from_args(args).model, args.model_modes, args.vtol)
+        s = model_shaper(
+            args.kind, scenario_from_args(args).linearization, args.model_modes, args.vtol
+        )
     else:
         s = shaper(args.kind, args.frequency, args.damping or [0.0], args.vtol)
     result = to_dict(s)

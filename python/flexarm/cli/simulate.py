@@ -92,15 +92,16 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"controller {args.controller}: {DESCRIPTIONS[args.controller]}")
+    lin = scenario.linearization
+    size = f"{lin.n_modes} modes" if lin.n_modes is not None else f"{lin.n_states} states"
+    order = "block order" if lin.n_modes is not None else "the plant's order"
     print(
-        f"{scenario.duration_s:g} s at {scenario.rate_hz:g} Hz, {scenario.n_modes} modes, "
-        f"x0 (block order) = {scenario.initial_state.tolist()}"
+        f"{scenario.duration_s:g} s at {scenario.rate_hz:g} Hz, {size}, "
+        f"x0 ({order}) = {scenario.initial_state.tolist()}"
     )
     sim = scenario.section("simulation")
-    model = scenario.tables.model
-    if model.kind != "linear":
-        gravity = f", gravity {model.gravity:g} m/s^2" if model.gravity else ""
-        print(f"  plant: the nonlinear model (model.kind = {model.kind}{gravity})")
+    kind = scenario.tables.model.kind
+    print(f"  plant: {scenario.plant_model.description} (model.kind = {kind})")
     print(
         f"  plant integrator: RK4, {scenario.substeps} step(s) per period"
         if scenario.integrator == "rk4"

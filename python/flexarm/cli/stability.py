@@ -68,12 +68,10 @@ def _intervals(r: DelayStability) -> str:
     return ", ".join(f"({_ms(lo)}, {_ms(hi)}) ms" for lo, hi in r.stable_intervals_s)
 
 
-def print_report(r: DelayStability, n_modes: int, n_states: int) -> None:
+def print_report(r: DelayStability, plant: str, n_modes: int | None, n_states: int) -> None:
     k, tau = r.law["k"], r.tau_s
-    print(
-        f"DFS loop u = -k (theta(t) - theta(t - tau)), k = {k:g} N m/rad, on the AMM model "
-        f"with {n_modes} modes ({n_states} states)"
-    )
+    size = f"{n_modes} modes ({n_states} states)" if n_modes is not None else f"{n_states} states"
+    print(f"DFS loop u = -k (theta(t) - theta(t - tau)), k = {k:g} N m/rad, on {plant} with {size}")
     z = r.zero_root
     if z.persistent:
         text = (
@@ -235,6 +233,13 @@ def print_realism(cases: tuple[RealismCase, ...], k: float, tau: float) -> None:
             )
 
 
+def _plant_text(scenario: Any) -> str:
+    """The plant the analysis runs on: the AMM for the AMM-based plants (the nonlinear one's
+    linearisation at rest), else the plant's own description."""
+    plant = scenario.plant_model
+    return "the AMM model" if plant.amm is not None else plant.description
+
+
 def run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args, **{"simulation.rate_hz": args.rate})
     dfs = scenario.section("controllers")["dfs"]
@@ -249,7 +254,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             print_realism(cases, k, tau)
         return 0
-    model = scenario.model
+    model = scenario.linearization  # the designs' plant: the AMM's, or a state-space plant
     if args.sampled_only:
         return _sampled_only(args, model, k, tau, scenario.rate_hz)
     r = delay_stability(
@@ -268,5 +273,5 @@ def run(args: argparse.Namespace) -> int:
         out["scenario"] = scenario.to_json()
         emit_json(out)
         return 0
-    print_report(r, model.n_modes, model.n_states)
+    print_report(r, _plant_text(scenario), model.n_modes, model.n_states)
     return 0

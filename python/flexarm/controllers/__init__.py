@@ -17,6 +17,11 @@ How to add a controller (e.g. ``pd_saturated.py``)
    * optionally ``reference_law(model, controller)``: the law written out independently in
      NumPy, ``u(k, x, theta_history) -> float``, which ``flexarm verify`` and the report
      compare the C++ loop against on the exact zero-order-hold map;
+   * ``law_type`` (the ``_core`` class of its law) and ``realize(law, linearization)``, the
+     law as a linear system (:mod:`flexarm.controllers.realization`: ``hub_pd``,
+     ``state_feedback``, ``delayed_hub`` or its own matrices), or ``realize=None`` where it
+     has none: every closed-loop analysis (modes, radii, the pre-run divergence check) then
+     covers it;
    * ``CONTROLLER = Controller(name=..., description=..., build=build, params=<dataclass>,
      table=<table>, label=..., order=...)``.
 2. Add its table with the paper's (or a sensible) default to ``scenarios/paper.toml`` if the
@@ -77,6 +82,13 @@ class Controller:
         (e.g. a gain's length against the number of modes). It may read its own table and
         the non-controller tables, not another controller's: a scenario made by
         ``with_overrides`` runs it again only when one of those changed.
+    law_type : type or None
+        The ``_core`` class ``build`` returns (several modules may share one), by which
+        :func:`flexarm.controllers.realization.realize` finds ``realize`` for a law.
+    realize : callable or None
+        ``realize(law, linearization) -> LawLoop``: the law as a linear system at the loop's
+        rate (:mod:`flexarm.controllers.realization`), from which the closed-loop modes and
+        radii of every analysis come; None where the law has none.
     """
 
     name: str
@@ -89,6 +101,8 @@ class Controller:
     reference_law: Callable[[Any, Any], ReferenceLaw] | None = None
     effective: Callable[[Scenario], dict[str, Any]] | None = None
     validate: Callable[[Scenario], None] | None = None
+    law_type: type | None = None
+    realize: Callable[[Any, Any], Any] | None = None
 
 
 _REGISTRY: dict[str, Controller] = {}

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 from flexarm import _core
 from flexarm.controllers import Controller
+from flexarm.controllers.realization import delayed_hub
 from flexarm.exceptions import ScenarioError
 from flexarm.schema import param
 
@@ -67,4 +68,6 @@ CONTROLLER = Controller(
     order=10,
     reference_law=reference_law,
     effective=effective,
+    law_type=_core.DelayedFeedbackController,
+    realize=lambda law, lin: delayed_hub(lin, law.gain, law.delay_samples),
 )

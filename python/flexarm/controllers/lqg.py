@@ -25,9 +25,11 @@ import numpy as np
 
 from flexarm import _core
 from flexarm.controllers import Controller
+from flexarm.controllers.realization import observer_feedback
 from flexarm.estimation import dlqe
 from flexarm.exceptions import InvalidParameterError, NotDetectableError, ScenarioError
 from flexarm.lqr import dlqr, paper_weights
+from flexarm.plants import as_linearization
 from flexarm.schema import param
 
 if TYPE_CHECKING:
@@ -172,7 +174,9 @@ def design_lqg(
 
     Parameters
     ----------
-    model : AmmModel
+    model : AmmModel or Linearization
+        The plant (``scenario.linearization``), its state in block order (the weights and
+        the reference x_r read theta and theta').
     rate_hz : float
         The loop rate, Hz.
     sensors : sequence of str
@@ -217,11 +221,11 @@ def design_lqg(
     if form not in ("current", "predictor"):
         raise InvalidParameterError(f"form must be 'current' or 'predictor', got {form!r}")
 
-    plant = _core.make_plant(model)
-    a, b = np.asarray(plant.A), np.asarray(plant.b).reshape(-1)
-    rows = [_core.SENSORS.index(s) for s in sensors]
-    C = np.asarray(plant.sensors)[rows] + np.asarray(plant.sensor_rates)[rows] @ a
-    D = np.asarray(plant.sensor_rates)[rows] @ b
+    lin = as_linearization(model)
+    lin.require_block_order("LQG")
+    a, b = lin.A, lin.B[:, 0]
+    C = np.vstack([lin.output_row(s) for s in sensors])
+    D = np.array([lin.D[lin.outputs.index(s), 0] for s in sensors])
     if np.abs(C[:, 0]).max() <= 1e-12 * max(np.abs(C).max(), np.finfo(float).tiny):
         # the rigid rotation (Phi e_theta = e_theta: no stiffness acts on it) must be seen; the
         # Riccati solver's PBH test may split its Jordan block and report it less plainly
@@ -263,7 +267,7 @@ def design_lqg(
         estimator_poles=E,
         K=Kf,
         regulator_poles=regulator_poles,
-        hub_rate_index=int(model.hub_velocity_index),
+        hub_rate_index=int(lin.hub_velocity_index),
         rate_hz=float(rate_hz),
     )
 
@@ -286,7 +290,7 @@ def _design(scenario: Scenario) -> LqgDesign:
     Q, R = paper_weights(scenario.n_modes, p.q_positions, p.q_velocities, p.r)
     try:
         return design_lqg(
-            scenario.model,
+            scenario.linearization,
             scenario.rate_hz,
             p.sensors,
             design_noise(scenario),
@@ -350,6 +354,20 @@ def reference_law(model: Any, controller: Any) -> Any:
     return law
 
 
+def realize(law: Any, lin: Any) -> Any:
+    """The filter and the gain as one discrete system reading the sensors' rows."""
+    return observer_feedback(
+        lin,
+        [_core.SENSORS[i] for i in law.sensors],
+        law.A,
+        law.B,
+        law.C,
+        law.filter_gain,
+        law.gain,
+        law.form == "current",
+    )
+
+
 CONTROLLER = Controller(
     name="lqg",
     description="LQG: Kalman filter on [controllers.lqg] sensors + discrete LQR on its estimate",
@@ -360,4 +378,6 @@ CONTROLLER = Controller(
     order=60,
     reference_law=reference_law,
     validate=validate,
+    law_type=_core.LqgController,
+    realize=realize,
 )

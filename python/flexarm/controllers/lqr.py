@@ -17,6 +17,7 @@ import numpy as np
 from flexarm import _core
 from flexarm.controllers import Controller
 from flexarm.controllers._state_feedback import reference_law
+from flexarm.controllers.realization import state_feedback
 from flexarm.lqr import (
     CareResult,
     DareResult,
@@ -70,14 +71,14 @@ def design(scenario: Scenario) -> CareResult:
 
 def _design(scenario: Scenario) -> CareResult:
     q, r = weights(scenario)
-    model = scenario.model
-    return care(model.A, model.B, q, r)
+    lin = scenario.linearization
+    return care(lin.A, lin.B, q, r)
 
 
 def zoh(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
-    """Phi, Gamma (n x 1): the exact zero-order hold of the model at the loop rate."""
-    model = scenario.model
-    d = _core.zoh_discretize(model.A, model.B[:, 0], 1.0 / scenario.rate_hz)
+    """Phi, Gamma (n x 1): the exact zero-order hold of the plant at the loop rate."""
+    lin = scenario.linearization
+    d = _core.zoh_discretize(lin.A, lin.B[:, 0], 1.0 / scenario.rate_hz)
     return np.asarray(d.Phi), np.asarray(d.Gamma).reshape(-1, 1)
 
 
@@ -113,7 +114,7 @@ def compare_with_paper(
     result = design(scenario) if Q is None and R is None else None
     p = scenario.tables.controllers["lqr_paper"]
     return compare_gains(
-        scenario.model,
+        scenario.linearization,
         q,
         r,
         lqr_paper.gain(scenario),
@@ -138,4 +139,6 @@ CONTROLLER = Controller(
     label="LQR (designed)",
     order=30,
     reference_law=reference_law,
+    law_type=_core.StateFeedbackController,
+    realize=lambda law, lin: state_feedback(lin, law.gain),
 )

@@ -10,6 +10,7 @@ import numpy as np
 from flexarm import _core
 from flexarm.controllers import Controller
 from flexarm.controllers._state_feedback import reference_law
+from flexarm.controllers.realization import state_feedback
 from flexarm.schema import param
 
 if TYPE_CHECKING:
@@ -44,7 +45,16 @@ def build(scenario: Scenario) -> Any:
 
 
 def effective(scenario: Scenario) -> dict[str, Any]:
+    if scenario.linearization.n_modes is None:
+        return {"lqr_paper_gain_block_order": None}  # a plant in another basis: no reading
     return {"lqr_paper_gain_block_order": gain(scenario).tolist()}
+
+
+def validate(scenario: Scenario) -> None:
+    """The gain's length against the model's modes (a plant whose state is not in block
+    order has no reading of it: building the law says so)."""
+    if scenario.linearization.n_modes is not None:
+        gain(scenario)
 
 
 CONTROLLER = Controller(
@@ -57,5 +67,7 @@ CONTROLLER = Controller(
     order=20,
     reference_law=reference_law,
     effective=effective,
-    validate=gain,
+    validate=validate,
+    law_type=_core.StateFeedbackController,
+    realize=lambda law, lin: state_feedback(lin, law.gain),
 )

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from flexarm import _core
 from flexarm.controllers import Controller
+from flexarm.controllers.realization import state_feedback
 
 if TYPE_CHECKING:
     from flexarm.config import Scenario
@@ -26,4 +29,6 @@ CONTROLLER = Controller(
     label="open loop",
     order=0,
     reference_law=reference_law,
+    law_type=_core.OpenLoop,
+    realize=lambda law, lin: state_feedback(lin, np.zeros(lin.n_states)),
 )

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 from flexarm import _core
 from flexarm.controllers import Controller
+from flexarm.controllers.realization import hub_pd
 from flexarm.schema import param
 
 if TYPE_CHECKING:
@@ -41,4 +42,6 @@ CONTROLLER = Controller(
     label="PD",
     order=40,
     reference_law=reference_law,
+    law_type=_core.PdController,
+    realize=lambda law, lin: hub_pd(lin, law.kp, law.kd),
 )

@@ -6,10 +6,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from flexarm import _core
 from flexarm.controllers import Controller
+from flexarm.controllers.realization import hub_pd
 from flexarm.schema import param
 
 if TYPE_CHECKING:
@@ -27,8 +26,9 @@ class PdFfParams:
 
 
 def inertia(scenario: Scenario) -> float:
-    """J = M[0, 0], kg m^2: the rigid arm's inertia about the hub (hub, beam and payload)."""
-    return float(np.asarray(scenario.model.mass)[0, 0])
+    """J, kg m^2: the rigid arm's inertia about the hub (hub, beam and payload; M[0, 0] of
+    the AMM)."""
+    return scenario.linearization.require_rigid_inertia("controllers.pd_ff.feedforward")
 
 
 def build(scenario: Scenario) -> Any:
@@ -53,4 +53,6 @@ CONTROLLER = Controller(
     label="PD + feed-forward",
     order=50,
     reference_law=reference_law,
+    law_type=_core.PdFeedforwardController,
+    realize=lambda law, lin: hub_pd(lin, law.kp, law.kd),  # the feed-forward is no feedback
 )

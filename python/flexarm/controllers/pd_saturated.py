@@ -9,6 +9,7 @@ import numpy as np
 
 from flexarm import _core
 from flexarm.controllers import Controller
+from flexarm.controllers.realization import hub_pd
 from flexarm.schema import param
 
 if TYPE_CHECKING:
@@ -48,4 +49,6 @@ CONTROLLER = Controller(
     label="PD (saturated)",
     order=45,
     reference_law=reference_law,
+    law_type=_core.PdSaturatedController,
+    realize=lambda law, lin: hub_pd(lin, law.kp, law.kd).within_limits(),
 )

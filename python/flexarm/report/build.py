@@ -14,8 +14,14 @@ from flexarm import __version__
 from flexarm.config import Scenario
 from flexarm.io import atomic_write, replaced_folder, write_json
 from flexarm.report.context import PAPER_CONTROLLERS, ReportContext, build_context
-from flexarm.report.document import Section, render_html, render_markdown, save_figures
-from flexarm.report.sections import SECTION_BUILDERS, SECTION_NAMES, section_name
+from flexarm.report.document import (
+    Paragraph,
+    Section,
+    render_html,
+    render_markdown,
+    save_figures,
+)
+from flexarm.report.sections import AMM_SECTIONS, SECTION_BUILDERS, SECTION_NAMES, section_name
 from flexarm.schema import check_choice
 
 __all__ = ["write_report"]
@@ -89,8 +95,18 @@ def _build(
     (out / "data").mkdir()
     ctx = build_context(scenario, controllers, progress)
     sections: list[Section] = []
+    plant = scenario.plant_model
     for builder in builders:
-        progress(f"  section: {section_name(builder).replace('_', ' ')}")
+        name = section_name(builder)
+        if builder in AMM_SECTIONS and plant.amm is None:
+            text = (
+                f"Left out: this section is about the arm's assumed-modes model (the beam of "
+                f"[beam] and model.n_modes), and the plant is {plant.description} "
+                f"(`model.kind = {scenario.tables.model.kind}`)."
+            )
+            sections.append(Section(name, name.replace("_", " ").capitalize(), [Paragraph(text)]))
+            continue
+        progress(f"  section: {name.replace('_', ' ')}")
         sections.append(builder(ctx))
     progress("  saving figures")
     save_figures(sections, out / "figures")

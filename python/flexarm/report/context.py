@@ -77,7 +77,7 @@ class ReportContext:
         dfs = s.tables.controllers["dfs"]
         self.progress("  DFS stability analysis")
         return delay_stability(
-            s.model,
+            s.linearization,
             k=dfs.k,
             tau=dfs.tau_s,
             rate_hz=s.rate_hz,
@@ -120,7 +120,7 @@ def build_context(
     progress(f"  simulating {', '.join(controllers)} (one C++ batch)")
     # on the nonlinear plant an unstable law (the paper's printed LQR gain) bends the beam out
     # of the model's range: that run is left out and said so, instead of ending the report
-    left_out: dict[str, str] | None = None if scenario.tables.model.kind == "linear" else {}
+    left_out: dict[str, str] | None = None if scenario.plant_model.is_linear else {}
     trajectories = run_many(scenario, controllers, left_out)
     controllers = tuple(trajectories)
     for name in controllers:

@@ -161,7 +161,7 @@ def verification_figure(results: dict[str, dict[str, Any]]) -> Figure:
 
 def verification_section(ctx: ReportContext) -> Section:
     s = ctx.scenario
-    nonlinear = s.tables.model.kind != "linear"
+    nonlinear = not s.plant_model.is_linear
     if nonlinear:  # the exact zero-order hold exists for the linear model only
         s = s.with_overrides({"model.kind": "linear", "model.gravity": 0.0})
     results = verify_scenario(s, list(ctx.trajectories), history=True)

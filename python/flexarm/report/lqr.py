@@ -74,7 +74,7 @@ def _discrete_comparison(
     """The continuous design sampled beside the design at the loop rate (dlqr on the exact
     zero-order hold): sampled spectral radius and tip-deflection RMS of each from x0."""
     design = s.tables.controllers["lqr"].design
-    discrete = analyse_gain(s.model, lqr_controller.discrete_design(s).K[0], s.rate_hz)
+    discrete = analyse_gain(s.linearization, lqr_controller.discrete_design(s).K[0], s.rate_hz)
     rows, metrics = [], {}
     for name, gain in (("continuous", continuous), ("discrete", discrete)):
         if name == design:
@@ -114,7 +114,7 @@ def lqr_section(ctx: ReportContext) -> Section:
     other_gain = read_state_vector(
         tuple(c.paper_printed), other_order, s.n_modes, "controllers.lqr_paper.gain"
     )
-    other = analyse_gain(s.model, other_gain, s.rate_hz)
+    other = analyse_gain(s.linearization, other_gain, s.rate_hz)
     gain_rows = [
         [name, f"{k:.5g}", f"{kp:.5g}", f"{ko:.5g}"]
         for name, k, kp, ko in zip(names, c.designed.K, c.paper.K, other.K, strict=True)

@@ -187,7 +187,8 @@ def maneuver_section(ctx: ReportContext) -> Section:
     }
 
     t = base.tables.reference
-    f_open = np.asarray(base.model.natural_frequencies) / (2 * math.pi)
+    f_open = np.asarray(base.linearization.natural_frequencies) / (2 * math.pi)
+    rigid_inertia = base.linearization.require_rigid_inertia("the maneuver section")
     closed = closed_loop_modes(base, CONTROLLER)
     rows = []
     for key, m in metrics.items():
@@ -231,7 +232,7 @@ def maneuver_section(ctx: ReportContext) -> Section:
             f"closes, {modes_text}: the first mode, or both by convolution. The model's "
             f"open-loop modes ({', '.join(f'{f:.4g} Hz' for f in f_open[:2])}) are those of "
             "a free hub; the PD holds the light hub (I_h is "
-            f"{100 * s.tables.beam.hub_inertia / float(np.asarray(base.model.mass)[0, 0]):.1f} "
+            f"{100 * s.tables.beam.hub_inertia / rigid_inertia:.1f} "
             "% of the arm's inertia J), so the closed loop's first mode is near the clamped "
             "beam's, and a shaper designed on the open-loop modes (last row) removes little. "
             "Residual vibration is w(L) after the shaped reference has stopped; `python -m "

@@ -23,7 +23,7 @@ from flexarm.report.readings import readings_section
 from flexarm.report.stability import stability_section
 from flexarm.simulation import DESCRIPTIONS
 
-__all__ = ["SECTION_BUILDERS", "SECTION_NAMES", "section_name"]
+__all__ = ["AMM_SECTIONS", "SECTION_BUILDERS", "SECTION_NAMES", "section_name"]
 
 
 def scenario_section(ctx: ReportContext) -> Section:
@@ -71,10 +71,7 @@ def scenario_section(ctx: ReportContext) -> Section:
         ],
         [
             "plant",
-            "linear AMM"
-            if t.model.kind == "linear"
-            else "nonlinear model (docs/theory.md, Sec. 6)"
-            + (f", gravity {t.model.gravity:g} m/s²" if t.model.gravity else ""),
+            f"{s.plant_model.description} (`model.kind = {t.model.kind}`)",
             "paper: linear; `model.kind`, section 'Linear vs nonlinear'",
         ],
         ["paper's LQR gain", f"{list(lqr.gain)} read as `{lqr.gain_order}`", "paper Sec. 4.2"],
@@ -148,7 +145,8 @@ def responses_section(ctx: ReportContext) -> Section:
 def _loop_rows(ctx: ReportContext) -> tuple[list[list[str]], dict[str, dict]]:
     """RMS tip deflection and the closed-loop modes of each run (a linear loop's)."""
     rows, data = [], {}
-    studied = ctx.readings.base.loops  # the loops of the scenario as given, analysed once
+    # the loops of the scenario as given, analysed once by the readings study (the AMM's)
+    studied = ctx.readings.base.loops if ctx.scenario.plant_model.amm is not None else {}
     for name in ctx.closed_loop:
         w = np.asarray(ctx.trajectories[name].tip_deflection)
         rms = float(np.sqrt(np.mean(w**2))) if np.all(np.isfinite(w)) else math.inf
@@ -296,6 +294,22 @@ SECTION_BUILDERS: list[Callable[[ReportContext], Section]] = [
     verification_section,
     output_feedback_section,
 ]
+
+
+#: The sections about the arm's assumed-modes model itself (the beam, the paper's readings,
+#: the exact beam, the nonlinear model, payload variants of the beam): left out, saying so,
+#: for a plant given by matrices (Scenario.plant_model.amm is None).
+AMM_SECTIONS = frozenset(
+    {
+        scenario_section,
+        paper_section,
+        readings_section,
+        maneuver_section,
+        nonlinear_section,
+        convergence_section,
+        verification_section,
+    }
+)
 
 
 def section_name(builder: Callable[[ReportContext], Section]) -> str:

@@ -30,7 +30,7 @@ def stability_section(ctx: ReportContext) -> Section:
     s = ctx.scenario
     dfs = s.tables.controllers["dfs"]
     k, tau = dfs.k, dfs.tau_s
-    model = s.model
+    model = s.linearization
     r = ctx.dfs_stability
     sampled = r.sampled
     assert sampled is not None  # tau > 0 with sampled=True
@@ -149,6 +149,19 @@ def stability_section(ctx: ReportContext) -> Section:
             "dashed: the critical delays of the crossing analysis; dotted: the scenario's τ.",
         ),
     ]
+    if s.plant_model.amm is None:  # the cases re-damp and re-mesh the AMM's modes
+        blocks.append(
+            Paragraph(
+                "The realism cases (docs/delay-stability.md, Sec. 9) vary the assumed-modes "
+                f"model's damping and modes: left out for {s.plant_model.description}."
+            )
+        )
+        return Section(
+            "dfs_stability",
+            "DFS stability against the delay (paper Sec. 4.1)",
+            blocks,
+            {"dfs_stability": r.to_dict(), "paper_point_confirmed": stable_both},
+        )
     ctx.progress("  DFS realism cases")
     realism = dfs_realism(s)
     blocks += [

@@ -199,7 +199,7 @@ def _plant(base: Scenario, overrides: dict[str, Any]) -> tuple[Any, ...]:
     scenario = _scenario(base, overrides)
     signals = scenario.signals
     return (
-        scenario.model,
+        scenario.plant,
         scenario.initial_state,
         (signals,) if signals else (),
         scenario.cached("study.reference", partial(_reference_end, scenario)),
