@@ -244,6 +244,38 @@ void bind_sim(py::module_& m) {
   py::class_<LinearPlant>(m, "LinearPlant",
                           "x' = A x + b u + e w with u the hub torque (N m) and w the tip force "
                           "(N); make_plant(model) gives the AMM's.")
+      .def(py::init([](const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& e, const Eigen::MatrixXd& outputs,
+                       const Eigen::MatrixXd& sensors, const Eigen::MatrixXd& sensor_rates,
+                       int hub_angle, int hub_rate) {
+             LinearPlant p{A, b, e, ReadOut{outputs, sensors, sensor_rates, hub_angle, hub_rate}};
+             validate(Plant{p});
+             return p;
+           }),
+           py::arg("A"), py::arg("b"), py::arg("e"), py::arg("outputs"), py::arg("sensors"),
+           py::arg("sensor_rates"), py::arg("hub_angle") = 0, py::arg("hub_rate") = 1,
+           R"doc(
+A linear plant given by its matrices (a state-space plant: flexarm.plants.statespace).
+
+Parameters
+----------
+A : ndarray, shape (n, n)
+b, e : ndarray, shape (n,)
+    Columns of the hub torque (per N m) and of the tip force (per N).
+outputs : ndarray, shape (4, n)
+    The recorded outputs from x: hub angle, hub velocity, tip deflection, tip displacement.
+sensors, sensor_rates : ndarray, shape (5, n)
+    The sensors (SENSORS order) read as sensors x + sensor_rates x'.
+hub_angle, hub_rate : int
+    States that are the hub angle and rate, where they are states: the fast path reads the
+    hub sensors from them when their sensor rows are unit vectors there, and otherwise the
+    loop takes the full path.
+
+Raises
+------
+ValueError
+    For sizes that do not agree or entries that are not finite.
+)doc")
       .def_readonly("A", &LinearPlant::A)
       .def_readonly("b", &LinearPlant::b)
       .def_readonly("e", &LinearPlant::e)
@@ -252,6 +284,8 @@ void bind_sim(py::module_& m) {
       .def_property_readonly("sensor_rates",
                              [](const LinearPlant& p) { return p.read_out.sensor_rates; },
                              "kNumSensors x n: sensor readings from x' (tip acceleration).")
+      .def_property_readonly("outputs", [](const LinearPlant& p) { return p.read_out.outputs; },
+                             "4 x n: the recorded outputs from x.")
       .def_property_readonly("n_states", &LinearPlant::n_states);
   py::class_<GeneralPlant>(m, "GeneralPlant",
                            "x' = f(t, x, u, w) stepped stage by stage (RK4) or by CVODE; "

@@ -30,6 +30,7 @@ from flexarm.exceptions import (
     NumericalError,
     ScenarioError,
 )
+from flexarm.interop import statespace_scenario, to_statespace
 from flexarm.lqr import (  # the function lqr shadows the module name
     CareResult,
     DareResult,
@@ -92,4 +93,6 @@ __all__ = [
     "sampled_gain_boundary",
     "shaper",
     "stability_chart",
+    "statespace_scenario",
+    "to_statespace",
 ]

@@ -15,6 +15,7 @@ from typing import Any
 
 from flexarm import _core, controllers, plants
 from flexarm.exceptions import ScenarioError
+from flexarm.plants.statespace import StateSpaceTable
 from flexarm.schema import param, read_table, short_repr, table_defaults
 from flexarm.signals import ActuatorTable, DisturbanceTable, NoiseTable, ReferenceTable
 
@@ -108,6 +109,7 @@ class ModelTable:
         "unit_tip", "mode normalisation", choices=("unit_tip", "mass", "classical")
     )
     damping: DampingTable = param(DampingTable, "damping")  # noqa: RUF009 - a dataclasses.field
+    statespace: StateSpaceTable = param(StateSpaceTable, "the state-space plant (statespace only)")  # noqa: RUF009
 
 
 @dataclass(frozen=True)
