@@ -8,10 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#include "flexarm/core/constants.hpp"
+
 namespace flexarm::runtime {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool positive(double x) noexcept { return std::isfinite(x) && x > 0.0; }
 
