@@ -298,6 +298,9 @@ ValueError
         "stepped stage by stage by RK4 or by CVODE (docs/theory.md, Sec. 6).");
   m.def("make_general_plant", &make_general_plant, py::arg("model"),
         "The AMM model as a GeneralPlant given by its right-hand side A x + b u + e w.");
+  // the columns of a result's 'outputs', in the order of Output (model/amm_model.hpp)
+  m.attr("OUTPUTS") =
+      py::make_tuple("hub_angle", "hub_velocity", "tip_deflection", "tip_displacement");
   m.attr("SENSORS") = py::make_tuple(kSensorNames[0], kSensorNames[1], kSensorNames[2],
                                      kSensorNames[3], kSensorNames[4]);
   m.attr("DIVERGENCE_FACTOR") = kDivergenceFactor;

@@ -28,9 +28,9 @@ from flexarm.closed_loop import LoopSummary, analyse_loop, free_hub_rest
 from flexarm.config import Scenario, load_scenario, to_block_order
 from flexarm.controllers import lqr as lqr_controller
 from flexarm.controllers import lqr_paper
-from flexarm.exceptions import InvalidParameterError, NumericalError
+from flexarm.exceptions import InvalidParameterError
 from flexarm.lqr_identity import VelocityIdentity, velocity_identity
-from flexarm.simulation import check_run_size, make_controller, options
+from flexarm.simulation import batch_error, check_run_size, make_controller, options
 
 __all__ = [
     "DAMPINGS",
@@ -338,8 +338,8 @@ def _simulate(cases: list[tuple[Reading | None, Scenario]]) -> tuple[dict, dict,
         items, states=False, divergence_factor=_core.DIVERGENCE_FACTOR, **options(base)
     )
     for error, kind in zip(result["errors"], result["error_kinds"], strict=True):
-        if kind not in (None, "divergent"):
-            raise NumericalError(f"readings study: {error}")
+        if kind not in (None, "divergent"):  # a divergent reading is a result: its prefix
+            raise batch_error("readings study", error, kind)
     return rows, result, np.asarray(result["valid_samples"])
 
 

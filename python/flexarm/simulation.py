@@ -23,10 +23,12 @@ __all__ = [
     "CONTROLLERS",
     "DESCRIPTIONS",
     "Trajectory",
+    "batch_error",
     "call_interruptibly",
     "check_run_size",
     "make_controller",
     "options",
+    "output_column",
     "pipelined",
     "run",
     "run_many",
@@ -205,21 +207,26 @@ class Trajectory:
     reference: np.ndarray | None = None
     state_labels: tuple[str, ...] | None = None
 
+    def output(self, name: str) -> np.ndarray:
+        """The recorded output ``name`` (``_core.OUTPUTS``: hub_angle rad, hub_velocity
+        rad/s, tip_deflection m, tip_displacement m), (N+1,)."""
+        return self.outputs[:, output_column(name)]
+
     @property
     def theta(self) -> np.ndarray:
-        return self.outputs[:, 0]
+        return self.output("hub_angle")
 
     @property
     def theta_dot(self) -> np.ndarray:
-        return self.outputs[:, 1]
+        return self.output("hub_velocity")
 
     @property
     def tip_deflection(self) -> np.ndarray:
-        return self.outputs[:, 2]
+        return self.output("tip_deflection")
 
     @property
     def tip_displacement(self) -> np.ndarray:
-        return self.outputs[:, 3]
+        return self.output("tip_displacement")
 
     @property
     def modal(self) -> np.ndarray:
@@ -235,6 +242,34 @@ class Trajectory:
         names = ["t", *(self.state_labels or state_names(self.n_modes)), "u", "tip_deflection"]
         table = np.column_stack([self.time, self.states, self.control, self.tip_deflection])
         return names, table
+
+
+def batch_error(label: str, message: str, kind: str) -> FlexarmError:
+    """The typed error of a run that a ``_core.simulate_batch`` result marks as failed
+    (``error_kinds``): InvalidParameterError for bad input, NumericalError for a non-finite
+    or divergent run, FlexarmError otherwise; the message starts with ``label``."""
+    text = f"{label}: {message}"
+    if kind == "invalid":
+        return InvalidParameterError(text)
+    if kind in ("numerical", "divergent"):
+        return NumericalError(text)
+    return FlexarmError(text)
+
+
+def output_column(name: str) -> int:
+    """The column of the recorded output ``name`` in a result's ``outputs`` (the last axis).
+
+    Raises
+    ------
+    InvalidParameterError
+        For a name that is not one of ``_core.OUTPUTS``.
+    """
+    try:
+        return _core.OUTPUTS.index(name)
+    except ValueError:
+        raise InvalidParameterError(
+            f"output must be one of {', '.join(_core.OUTPUTS)}; got {name!r}"
+        ) from None
 
 
 def run_many(
@@ -262,12 +297,8 @@ def run_many(
     for name, error, kind in zip(controllers, result["errors"], result["error_kinds"], strict=True):
         if kind is not None and kind != "invalid" and failed is not None:
             failed[name] = error
-        elif kind == "numerical":
-            raise NumericalError(f"{name}: {error}")
-        elif kind == "invalid":
-            raise InvalidParameterError(f"{name}: {error}")
         elif kind is not None:
-            raise FlexarmError(f"{name}: {error}")
+            raise batch_error(name, error, kind)
     return {
         name: batch_trajectory(result, i, name, scenario)
         for i, name in enumerate(controllers)

@@ -11,9 +11,10 @@ from typing import Any
 from flexarm import _core
 from flexarm.config import Scenario
 from flexarm.controllers.realization import realize
-from flexarm.exceptions import FlexarmError, InvalidParameterError, NumericalError
+from flexarm.exceptions import InvalidParameterError
 from flexarm.simulation import (
     Trajectory,
+    batch_error,
     batch_trajectory,
     call_interruptibly,
     make_controller,
@@ -164,12 +165,8 @@ def run_slews(
         **opts,
     )
     for label, error, kind in zip(runs, result["errors"], result["error_kinds"], strict=True):
-        if kind in ("numerical", "divergent"):
-            raise NumericalError(f"slew {label!r} under {controller}: {error}")
-        if kind == "invalid":
-            raise InvalidParameterError(f"slew {label!r} under {controller}: {error}")
         if kind is not None:
-            raise FlexarmError(f"slew {label!r} under {controller}: {error}")
+            raise batch_error(f"slew {label!r} under {controller}", error, kind)
     return {
         label: batch_trajectory(result, i, controller, s)
         for i, (label, s) in enumerate(runs.items())

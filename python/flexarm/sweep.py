@@ -30,7 +30,13 @@ from flexarm.analysis.psd import psd, psd_peaks, welch_bins
 from flexarm.config import Scenario, read_toml, scenario_from_mapping, short_repr
 from flexarm.exceptions import FlexarmError, ScenarioError
 from flexarm.schema import check_choice, check_number
-from flexarm.simulation import call_interruptibly, make_controller, options, pipelined
+from flexarm.simulation import (
+    call_interruptibly,
+    make_controller,
+    options,
+    output_column,
+    pipelined,
+)
 
 __all__ = ["SweepSpec", "load_sweep", "run_sweep"]
 
@@ -261,7 +267,11 @@ def _reference_spectra(
         "sweep", _core.simulate_batch, items, quiet=True, **options(spec.base), threads=threads
     )
     for key, item, w, error in zip(
-        keys, items, result["outputs"][:, :, 2], result["errors"], strict=True
+        keys,
+        items,
+        result["outputs"][:, :, output_column("tip_deflection")],
+        result["errors"],
+        strict=True,
     ):
         if error is not None:  # no spectrum to measure against: its points get no reductions
             open_loop[key] = _Reference(np.zeros(0), np.zeros(0, np.int32), np.zeros(0))

@@ -21,7 +21,7 @@ from flexarm.exceptions import FlexarmError
 from flexarm.lqr import modal_table
 from flexarm.report.context import ReportContext
 from flexarm.report.document import FigureBlock, Paragraph, Section, Table
-from flexarm.simulation import check_run_size, make_controller, options
+from flexarm.simulation import check_run_size, make_controller, options, output_column
 
 __all__ = ["CASES", "NOISE_SCALES", "OutputFeedback", "nominal_noise", "output_feedback_section"]
 
@@ -124,7 +124,7 @@ def compare(scenario: Scenario, scales: tuple[float, ...] = NOISE_SCALES) -> Out
     for key, error in zip(keys, result["errors"], strict=True):
         if error is not None:
             raise FlexarmError(f"output feedback, {key}: {error}")
-    tip = np.asarray(result["outputs"])[:, :, 2]
+    tip = np.asarray(result["outputs"])[:, :, output_column("tip_deflection")]
     a = scenario.tables.analysis
     settle, _, _ = settling_batch(result["time"], tip, a.settling_band, a.steady_window)
     u = np.abs(np.asarray(result["control"])).max(axis=1)
