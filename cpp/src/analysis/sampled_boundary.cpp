@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "detail/sampled_response.hpp"
 #include "flexarm/core/constants.hpp"
 #include "flexarm/core/error.hpp"
 

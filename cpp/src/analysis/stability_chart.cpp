@@ -12,6 +12,7 @@
 
 #include "detail/delay_internal.hpp"
 #include "detail/prepared_loop.hpp"
+#include "detail/sampled_response.hpp"
 #include "flexarm/analysis/delay_stability.hpp"
 #include "flexarm/analysis/sampled_delay_loop.hpp"
 #include "flexarm/core/error.hpp"
