@@ -15,6 +15,7 @@ from typing import Any
 
 from flexarm import _core, controllers, plants
 from flexarm.exceptions import ScenarioError
+from flexarm.plants.block_order import INITIAL_STATE_ORDERS
 from flexarm.plants.statespace import StateSpaceTable
 from flexarm.schema import param, read_table, short_repr, table_defaults
 from flexarm.signals import ActuatorTable, DisturbanceTable, NoiseTable, ReferenceTable
@@ -48,7 +49,6 @@ __all__ = [
     "read_top_table",
 ]
 
-INITIAL_STATE_ORDERS = ("block", "printed", "pairs")
 MAX_MODES = _core.limits.MAX_MODES
 
 # ---- the tables ---------------------------------------------------------------------------

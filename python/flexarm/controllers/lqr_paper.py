@@ -11,6 +11,7 @@ from flexarm import _core
 from flexarm.controllers import Controller
 from flexarm.controllers._state_feedback import reference_law
 from flexarm.controllers.realization import state_feedback
+from flexarm.plants.block_order import read_state_vector
 from flexarm.schema import param
 
 if TYPE_CHECKING:
@@ -34,8 +35,6 @@ class LqrPaperParams:
 
 def gain(scenario: Scenario) -> np.ndarray:
     """The paper's printed gain in the model's block order (zeros for modes > 2)."""
-    from flexarm.config import read_state_vector
-
     p: LqrPaperParams = scenario.tables.controllers["lqr_paper"]
     return read_state_vector(p.gain, p.gain_order, scenario.n_modes, "controllers.lqr_paper.gain")
 

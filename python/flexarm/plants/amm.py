@@ -10,6 +10,7 @@ import numpy as np
 from flexarm import _core
 from flexarm.exceptions import ScenarioError
 from flexarm.plants import PlantKind, PlantModel
+from flexarm.plants.block_order import state_names
 from flexarm.plants.linearization import OUTPUT_NAMES, Linearization
 
 if TYPE_CHECKING:
@@ -29,13 +30,12 @@ def amm_linearization(model: Any) -> Linearization:
     C = np.vstack([np.asarray(plant.sensors) + rates @ A, np.asarray(model.C)[3:4]])
     D = np.vstack([rates @ B, np.zeros((1, 1))])
     n = model.n_modes
-    q = [f"q{i + 1}" for i in range(n)]
     return Linearization(
         A,
         B,
         C,
         D,
-        ("theta", *q, "theta_dot", *[f"{name}_dot" for name in q]),
+        tuple(state_names(n)),
         ("torque",),
         OUTPUT_NAMES,
         E=np.asarray(plant.e, dtype=float),
