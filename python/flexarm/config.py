@@ -165,12 +165,22 @@ class Scenario:
         return plants.get(self.tables.model.kind).uses_amm
 
     @property
-    def n_modes(self) -> int:
-        """Flexible modes of the plant's state [theta, q, theta', q'] (``model.n_modes`` for
-        the AMM-based plants). @raises ScenarioError for a plant in another state basis."""
+    def block_modes(self) -> int | None:
+        """The flexible modes n of a plant whose state is in block order [theta, q_1..q_n,
+        theta', q_1'..q_n'] (``model.n_modes`` for the AMM-based plants); None for a plant in
+        another state basis."""
         if self._amm_based:
             return self.tables.model.n_modes
-        return self.linearization.require_block_order("this")
+        return self.linearization.n_modes
+
+    @property
+    def n_modes(self) -> int:
+        """:attr:`block_modes`. @raises ScenarioError for a plant in another state basis."""
+        if self._amm_based:
+            return self.tables.model.n_modes
+        return self.linearization.require_block_order(
+            "the paper's x0 readings, LQR weights and printed gain"
+        )
 
     @property
     def n_states(self) -> int:
@@ -259,8 +269,7 @@ class Scenario:
     def initial_state(self) -> np.ndarray:
         """x0 in the model's block order [theta, q, theta', q']."""
         s = self.tables.initial_state
-        lin_modes = None if self._amm_based else self.linearization.n_modes
-        if self._amm_based or lin_modes is not None:
+        if self.block_modes is not None:
             return read_state_vector(s.values, s.order, self.n_modes, "initial_state.values")
         n = self.linearization.n_states
         if s.order != "block" or len(s.values) != n:
@@ -275,7 +284,9 @@ class Scenario:
         """The loop's signals from [reference], [disturbance], [noise] and [actuator], as
         ``_core.simulate`` keywords (empty at the defaults: the fast path)."""
         try:
-            return loop_signals(self.tables, self.linearization, self.rate_hz, self.duration_s)
+            return loop_signals(
+                self.tables, lambda: self.linearization, self.rate_hz, self.duration_s
+            )
         except ValueError as err:
             raise ScenarioError(f"[reference]: {err}") from None
 

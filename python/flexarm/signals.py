@@ -17,6 +17,7 @@ docs/theory.md, Sec. 7.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -157,19 +158,19 @@ def sample_times(rate_hz: float, duration_s: float) -> np.ndarray:
     return np.arange(steps + 1) / rate_hz
 
 
-def reference_profile(table: ReferenceTable, model: Any) -> Any:
+def reference_profile(table: ReferenceTable, model: Callable[[], Any]) -> Any:
     """The table's profile (``flexarm.reference``), or None for kind "none". A bang-bang
-    move uses the plant's rigid-body inertia J about the hub (M[0, 0] of the AMM;
-    ``model`` is the plant's :class:`~flexarm.plants.Linearization`)."""
+    move uses the plant's rigid-body inertia J about the hub (M[0, 0] of the AMM; ``model()``
+    gives the plant's :class:`~flexarm.plants.Linearization`, read only then)."""
     if table.kind == "none":
         return None
     limits = {key: getattr(table, key) for key in _PROFILE_KEYS[table.kind]}
     if table.kind == "bang_bang":
-        limits["inertia"] = model.require_rigid_inertia("reference.kind = 'bang_bang'")
+        limits["inertia"] = model().require_rigid_inertia("reference.kind = 'bang_bang'")
     return reference(table.kind, table.angle, start_time_s=table.start_s, **limits)
 
 
-def loop_shaper(table: ReferenceTable, model: Any, rate_hz: float) -> Any:
+def loop_shaper(table: ReferenceTable, model: Callable[[], Any], rate_hz: float) -> Any:
     """The table's shaper at the control rate (a bound ``DigitalShaper``: ``weights``), designed
     on ``shaper_frequencies_hz`` and ``shaper_damping_ratios`` when given, otherwise on the
     model's first ``shaper_modes`` modes (:func:`flexarm.shaping.model_shaper`); or None.
@@ -192,7 +193,7 @@ def loop_shaper(table: ReferenceTable, model: Any, rate_hz: float) -> Any:
             zeta = table.shaper_damping_ratios or (0.0,)
             design = shaper(table.shaper, table.shaper_frequencies_hz, zeta, table.shaper_vtol)
         else:
-            design = model_shaper(table.shaper, model, table.shaper_modes, table.shaper_vtol)
+            design = model_shaper(table.shaper, model(), table.shaper_modes, table.shaper_vtol)
     except ValueError as err:
         raise InvalidParameterError(f"reference.shaper = {table.shaper!r}: {err}") from None
     return design.digital(rate_hz)
@@ -220,7 +221,9 @@ def _held_step(t: np.ndarray, value: float, start: float, duration: float = 0.0)
     return np.where(on, value, 0.0)
 
 
-def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> dict[str, Any]:
+def loop_signals(
+    tables: Any, model: Callable[[], Any], rate_hz: float, duration_s: float
+) -> dict[str, Any]:
     """The signals of the scenario's tables as ``_core.simulate`` keywords (empty when every
     table is at its default).
 
@@ -228,9 +231,9 @@ def loop_signals(tables: Any, model: Any, rate_hz: float, duration_s: float) -> 
     ----------
     tables : ScenarioTables
         Read from ``reference``, ``disturbance``, ``noise`` and ``actuator``.
-    model : Linearization
-        The plant's (``Scenario.linearization``): the rigid inertia of a bang-bang reference
-        and the modes of a shaper.
+    model : callable
+        ``model()`` gives the plant's :class:`~flexarm.plants.Linearization`, called only for
+        the rigid inertia of a bang-bang reference and the modes of a shaper.
     rate_hz, duration_s : float
         The loop's rate (Hz) and length (s).
     """

@@ -44,7 +44,7 @@ def build(scenario: Scenario) -> Any:
 
 
 def effective(scenario: Scenario) -> dict[str, Any]:
-    if scenario.linearization.n_modes is None:
+    if scenario.block_modes is None:
         return {"lqr_paper_gain_block_order": None}  # a plant in another basis: no reading
     return {"lqr_paper_gain_block_order": gain(scenario).tolist()}
 
@@ -52,7 +52,7 @@ def effective(scenario: Scenario) -> dict[str, Any]:
 def validate(scenario: Scenario) -> None:
     """The gain's length against the model's modes (a plant whose state is not in block
     order has no reading of it: building the law says so)."""
-    if scenario.linearization.n_modes is not None:
+    if scenario.block_modes is not None:
         gain(scenario)
 
 

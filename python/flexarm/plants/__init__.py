@@ -28,7 +28,8 @@ from __future__ import annotations
 import importlib
 import pkgutil
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 from flexarm import _core
@@ -61,9 +62,9 @@ class PlantModel:
     loop_plant : object
         What the C++ loop drives (``_core.simulate``'s ``model``): an AmmModel, a
         NonlinearModel or a LinearPlant.
-    linearization : Linearization
-        The plant linearised at rest (exact for a linear plant): what the designs (LQR,
-        Kalman filters, shapers, the delay and sampled-loop analyses) work on.
+    linearize : callable
+        ``linearize() -> Linearization``, called once, when :attr:`linearization` is first
+        read (a study that only runs the loop never needs it).
     is_linear : bool
         Whether the loop's plant is linear, so that the closed-loop modes and sampled-loop
         radii of the linearisation are those of the runs.
@@ -76,10 +77,16 @@ class PlantModel:
 
     kind: str
     loop_plant: Any
-    linearization: Linearization
+    linearize: Callable[[], Linearization] = field(repr=False)
     is_linear: bool
     amm: Any
     description: str
+
+    @cached_property
+    def linearization(self) -> Linearization:
+        """The plant linearised at rest (exact for a linear plant): what the designs (LQR,
+        Kalman filters, shapers, the delay and sampled-loop analyses) work on."""
+        return self.linearize()
 
 
 @dataclass(frozen=True)

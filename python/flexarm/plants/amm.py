@@ -52,7 +52,7 @@ def amm_linearization(model: Any) -> Linearization:
 def _build(scenario: Scenario) -> PlantModel:
     model = scenario.model
     return PlantModel(
-        "linear", model, amm_linearization(model), True, model, "the linear AMM model"
+        "linear", model, lambda: amm_linearization(model), True, model, "the linear AMM model"
     )
 
 

@@ -24,7 +24,7 @@ def _build(scenario: Scenario) -> PlantModel:
     return PlantModel(
         "nonlinear",
         nonlinear,
-        amm_linearization(model),
+        lambda: amm_linearization(model),
         False,
         model,
         f"the nonlinear model{f', gravity {gravity:g} m/s^2' if gravity else ''}",

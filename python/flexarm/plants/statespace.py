@@ -306,7 +306,7 @@ def _build(scenario: Scenario) -> PlantModel:
     return PlantModel(
         "statespace",
         loop_plant(lin),
-        lin,
+        lambda: lin,
         True,
         None,
         f"a state-space plant of {lin.n_states} states ({source})",
