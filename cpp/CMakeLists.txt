@@ -28,6 +28,7 @@ add_library(flexarm_core STATIC
   src/control/dare.cpp
   src/control/detail/riccati_checks.cpp
   src/linalg/schur.cpp
+  src/linalg/qz.cpp
   src/linalg/matrix_equations.cpp
   src/analysis/detail/linalg.cpp
   src/analysis/quasi_polynomial.cpp

@@ -1,8 +1,8 @@
 #pragma once
 // flexarm's private dense linear algebra (not installed): balancing, the real and complex Schur
-// forms, eigenvalue reordering, eigenvalues, and the Lyapunov and Stein equations. One
-// implementation of each, used by the Riccati solvers (control/), the delay analysis
-// (analysis/) and the RK4 stability check (sim/). Eigen alone, no LAPACK.
+// forms, the generalized (QZ) Schur form, eigenvalue reordering, eigenvalues, and the Lyapunov
+// and Stein equations. One implementation of each, used by the Riccati solvers (control/), the
+// delay analysis (analysis/) and the RK4 stability check (sim/). Eigen alone, no LAPACK.
 
 #include <Eigen/Core>
 #include <complex>
@@ -75,6 +75,23 @@ bool in_region(Complex lambda, Region region);
 /// @throws NumericalError if more than n^2 / 4 + n swaps would be needed (cannot happen for a
 ///   correct bubble order; the bound keeps a defect from looping).
 int reorder_schur(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, Region region, int& swap_count);
+
+/// Complex generalized Schur form of a real pencil (A, B): A V = W S, B V = W T with S, T upper
+/// triangular and V, W unitary; only V is returned. Eigen's RealQZ (Moler-Stewart), whose 2 x 2
+/// blocks (complex pairs) are then triangularised by one complex rotation on each side. The
+/// eigenvalues are S(k, k) / T(k, k) (T(k, k) = 0: infinite).
+/// @throws NumericalError naming `what` if the QZ iteration does not converge.
+void complex_qz(const MatrixRef& A, const MatrixRef& B, Eigen::MatrixXcd& S, Eigen::MatrixXcd& T,
+                Eigen::MatrixXcd& V, const char* what);
+
+/// Reorders a complex generalized Schur form (complex_qz()) so that the eigenvalues inside the
+/// unit circle, |S(k, k)| < |T(k, k)|, come first, by swaps of adjacent diagonal pairs with one
+/// rotation on each side (LAPACK ztgex2's swap; docs/lqr.md, Eq. (14)). S and T stay upper
+/// triangular, V unitary (columns rotated). Returns the number of eigenvalues inside.
+/// @param swap_count incremented by the number of swaps done.
+/// @throws NumericalError for a pair with S(k, k) = T(k, k) = 0 (a singular pencil), which has
+///   no eigenvector to swap, or more than n^2 / 4 + n swaps (a defect).
+int reorder_qz(Eigen::MatrixXcd& S, Eigen::MatrixXcd& T, Eigen::MatrixXcd& V, int& swap_count);
 
 /// Solves op(T) Y + Y T = F for upper triangular T (n x n), op(T) = T^H if `conjugate`, else T^T.
 /// @throws NumericalError if op(t_ii) + t_jj vanishes for some i, j.
