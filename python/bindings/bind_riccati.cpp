@@ -1,6 +1,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <string>
+
 #include "bindings.hpp"
 #include "flexarm/control/riccati.hpp"
 
@@ -145,13 +147,17 @@ schur_residual : float
 u11_condition : float
     1-norm condition number of U11 in X = U21 U11^-1.
 cayley_condition : float
-    1-norm condition number of L + M, inverted by the Cayley transform of the pencil.
+    1-norm condition number of L + M, inverted by the Cayley transform of the pencil (0 where
+    method is "pencil").
 scaling : float
     The power of 2 rho by which X was scaled (1 if not).
 refinement_steps : int
     Newton (Hewer) steps kept.
 schur_swaps : int
-    Adjacent swaps done by the Schur reordering.
+    Adjacent swaps done by the Schur (or QZ) reordering.
+method : str
+    The path that gave X: "cayley" (the fast path) or "pencil" (ordered QZ on the extended
+    pencil).
 )doc")
       .def_readonly("X", &DareResult::X)
       .def_readonly("K", &DareResult::K)
@@ -163,9 +169,11 @@ schur_swaps : int
       .def_readonly("scaling", &DareResult::scaling)
       .def_readonly("refinement_steps", &DareResult::refinement_steps)
       .def_readonly("schur_swaps", &DareResult::schur_swaps)
+      .def_readonly("method", &DareResult::method)
       .def("__repr__", [](const DareResult& r) {
         return "DareResult(n=" + std::to_string(r.X.rows()) + ", m=" +
-               std::to_string(r.K.rows()) + ", residual=" + detail::format_number(r.residual) +
+               std::to_string(r.K.rows()) + ", method=" + r.method +
+               ", residual=" + detail::format_number(r.residual) +
                ", u11_condition=" + detail::format_number(r.u11_condition) +
                ", refinement_steps=" + std::to_string(r.refinement_steps) + ")";
       });
@@ -176,8 +184,18 @@ schur_swaps : int
          const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
          const std::optional<Eigen::MatrixXd>& S, const std::optional<Eigen::MatrixXd>& E,
          bool balance, bool scale, int max_refinement_steps, double max_residual,
-         double circle_tolerance, double rank_tolerance) {
+         double circle_tolerance, double rank_tolerance, const std::string& method) {
         DareOptions options;
+        if (method == "auto") {
+          options.method = DareMethod::kAuto;
+        } else if (method == "cayley") {
+          options.method = DareMethod::kCayley;
+        } else if (method == "pencil") {
+          options.method = DareMethod::kPencil;
+        } else {
+          throw InvalidArgument("method must be 'auto', 'cayley' or 'pencil', got '" + method +
+                                "'");
+        }
         options.balance = balance;
         options.scale = scale;
         options.max_refinement_steps = max_refinement_steps;
@@ -192,10 +210,11 @@ schur_swaps : int
       py::arg("max_refinement_steps") = DareOptions{}.max_refinement_steps,
       py::arg("max_residual") = DareOptions{}.max_residual,
       py::arg("circle_tolerance") = DareOptions{}.circle_tolerance,
-      py::arg("rank_tolerance") = DareOptions{}.rank_tolerance,
+      py::arg("rank_tolerance") = DareOptions{}.rank_tolerance, py::arg("method") = "auto",
       R"doc(
 Stabilising solution of the DARE by the ordered Schur method on the Cayley-transformed
-symplectic pencil (docs/lqr.md, Sec. 10).
+symplectic pencil where R is well conditioned, else by ordered QZ on the extended pencil
+(docs/lqr.md, Sec. 10).
 
 Parameters
 ----------
@@ -204,7 +223,8 @@ B : ndarray, shape (n, m)
 Q : ndarray, shape (n, n)
     Symmetric state weight (indefinite allowed).
 R : ndarray, shape (m, m)
-    Symmetric positive definite input weight.
+    Symmetric positive semidefinite input weight; singular allowed (R + B^T X B must be
+    invertible).
 S : ndarray, shape (n, m), optional
     Cross weight of the cost sum x^T Q x + 2 x^T S u + u^T R u.
 E : ndarray, shape (n, n), optional
@@ -217,6 +237,10 @@ max_residual : float
     Largest relative residual returned rather than raised as NoStabilizingSolutionError.
 circle_tolerance, rank_tolerance : float
     Relative tolerances of the unit-circle and PBH rank tests.
+method : {"auto", "cayley", "pencil"}
+    "auto": the Cayley path where R is positive definite with cond(R) <= 1e8, the extended
+    pencil otherwise, where the Cayley path fails, or where its residual stays above 1e-12;
+    "cayley" or "pencil": that path only.
 
 Returns
 -------
@@ -225,12 +249,13 @@ DareResult
 Raises
 ------
 InvalidParameterError
-    Sizes, non-finite entries, Q or R not symmetric, R not positive definite, E singular.
+    Sizes, non-finite entries, Q or R not symmetric, R with a negative eigenvalue, E singular,
+    an unknown method, or method "cayley" with R not positive definite.
 NotStabilizableError, NotDetectableError
     The PBH tests fail; the message names the eigenvalue.
 NoStabilizingSolutionError
-    Pencil eigenvalues on the unit circle, a singular U11, a gain that does not stabilise, or a
-    residual above max_residual.
+    Pencil eigenvalues on the unit circle, a singular pencil, R + B^T X B singular, a singular
+    U11, a gain that does not stabilise, or a residual above max_residual.
 )doc");
 
   m.def("dare_residual", &dare_residual, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"),

@@ -870,13 +870,17 @@ class DareResult:
     u11_condition : float
         1-norm condition number of U11 in X = U21 U11^-1.
     cayley_condition : float
-        1-norm condition number of L + M, inverted by the Cayley transform of the pencil.
+        1-norm condition number of L + M, inverted by the Cayley transform of the pencil (0 where
+        method is "pencil").
     scaling : float
         The power of 2 rho by which X was scaled (1 if not).
     refinement_steps : int
         Newton (Hewer) steps kept.
     schur_swaps : int
-        Adjacent swaps done by the Schur reordering.
+        Adjacent swaps done by the Schur (or QZ) reordering.
+    method : str
+        The path that gave X: "cayley" (the fast path) or "pencil" (ordered QZ on the extended
+        pencil).
     """
     def __repr__(self) -> str:
         ...
@@ -891,6 +895,9 @@ class DareResult:
         ...
     @property
     def closed_loop_eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def method(self) -> str:
         ...
     @property
     def refinement_steps(self) -> int:
@@ -1809,10 +1816,11 @@ def solve_care(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"
         Hamiltonian eigenvalues on the imaginary axis, a singular U11, a gain that does not
         stabilise, or a residual above max_residual.
     """
-def solve_dare(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], B: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], R: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], S: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, E: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, balance: bool = True, scale: bool = True, max_refinement_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_residual: typing.SupportsFloat | typing.SupportsIndex = 1e-06, circle_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, rank_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10) -> DareResult:
+def solve_dare(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], B: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], Q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], R: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], S: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, E: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None, balance: bool = True, scale: bool = True, max_refinement_steps: typing.SupportsInt | typing.SupportsIndex = 10, max_residual: typing.SupportsFloat | typing.SupportsIndex = 1e-06, circle_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, rank_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, method: str = 'auto') -> DareResult:
     """
     Stabilising solution of the DARE by the ordered Schur method on the Cayley-transformed
-    symplectic pencil (docs/lqr.md, Sec. 10).
+    symplectic pencil where R is well conditioned, else by ordered QZ on the extended pencil
+    (docs/lqr.md, Sec. 10).
     """
 def stability_chart(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], f1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], h1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], gains: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], delays: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, sampled: bool = True, nodes: typing.SupportsInt | typing.SupportsIndex = 0, continuous: bool = True) -> StabilityChart:
     """

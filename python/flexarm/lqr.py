@@ -207,12 +207,15 @@ def dare(
     max_residual: float = 1e-6,
     circle_tolerance: float = 1e-10,
     rank_tolerance: float = 1e-10,
+    method: str = "auto",
 ) -> DareResult:
     """Stabilising solution of the discrete algebraic Riccati equation, with diagnostics.
 
     Solves A^T X A - E^T X E - (A^T X B + S) (R + B^T X B)^-1 (B^T X A + S^T) + Q = 0 (the
     arguments and equation of scipy.linalg.solve_discrete_are) by the ordered Schur method on
-    the Cayley transform of the symplectic pencil, then Newton refinement (docs/lqr.md, Sec. 10).
+    the Cayley transform of the symplectic pencil where R is positive definite with
+    cond(R) <= 1e8, else (R singular or badly conditioned, or that path failed) by ordered QZ on
+    the extended (2n + m) pencil, then Newton refinement (docs/lqr.md, Sec. 10).
 
     Parameters
     ----------
@@ -223,7 +226,8 @@ def dare(
     Q : array_like, shape (n, n)
         Symmetric state weight; it may be indefinite (:func:`dlqr` asks for >= 0).
     R : array_like, shape (m, m)
-        Symmetric positive definite input weight; a scalar for one input.
+        Symmetric positive semidefinite input weight; a scalar for one input. A singular R
+        (even R = 0) is allowed: the equation needs R + B^T X B invertible, not R.
     S : array_like, shape (n, m), optional
         Cross weight of the cost sum x^T Q x + 2 x^T S u + u^T R u.
     E : array_like, shape (n, n), optional
@@ -236,26 +240,32 @@ def dare(
         Largest relative residual returned; above it the result is raised as an error.
     circle_tolerance, rank_tolerance : float
         Relative tolerances of the unit-circle and PBH rank tests (docs/lqr.md, Sec. 10).
+    method : {"auto", "cayley", "pencil"}
+        ``"auto"``: the Cayley path where R is positive definite with cond(R) <= 1e8, the
+        extended pencil otherwise, where the Cayley path fails, or where its residual stays
+        above 1e-12 (the smaller residual wins); ``"cayley"`` or ``"pencil"``: that path only.
 
     Returns
     -------
     DareResult
         ``X``, ``K``, ``closed_loop_eigenvalues``, ``residual``, ``schur_residual``,
         ``u11_condition``, ``cayley_condition``, ``scaling``, ``refinement_steps``,
-        ``schur_swaps``.
+        ``schur_swaps``, ``method`` (``"cayley"`` or ``"pencil"``).
 
     Raises
     ------
     InvalidParameterError
-        Sizes that do not match, non-finite entries, Q or R not symmetric, R not positive
-        definite, E singular.
+        Sizes that do not match, non-finite entries, Q or R not symmetric, R with a negative
+        eigenvalue, E singular, an unknown ``method``, or ``"cayley"`` with R not positive
+        definite.
     NotStabilizableError
         An eigenvalue of A with |lambda| >= 1 is uncontrollable; the message names it.
     NotDetectableError
         A mode on the unit circle is not seen by Q; the message names it.
     NoStabilizingSolutionError
-        The pencil has eigenvalues on the unit circle (to ``circle_tolerance``), U11 is
-        singular, the gain does not stabilise, or the residual exceeds ``max_residual``.
+        The pencil has eigenvalues on the unit circle (to ``circle_tolerance``) or is singular,
+        R + B^T X B is singular, U11 is singular, the gain does not stabilise, or the residual
+        exceeds ``max_residual``.
     """
     return _core.solve_dare(
         _matrix("A", A),
@@ -270,6 +280,7 @@ def dare(
         max_residual,
         circle_tolerance,
         rank_tolerance,
+        method,
     )
 
 
@@ -286,7 +297,7 @@ def dlqr(
     A, B : array_like
         As for :func:`dare`.
     Q, R, N : array_like
-        The weights, with the cost semidefinite: [Q N; N^T R] >= 0 and R > 0.
+        The weights, with the cost semidefinite: [Q N; N^T R] >= 0 (R may be singular).
 
     Returns
     -------

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <Eigen/SVD>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -585,8 +586,8 @@ TEST(SolveDare, BadInputAndMissingSolutionsAreNamed) {
   EXPECT_NE(message_of([&] { solve_dare(I2, B, I2, I1, std::nullopt, MatrixXd::Zero(2, 2)); })
                 .find("E must be nonsingular"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { solve_dare(I2, B, I2, MatrixXd::Zero(1, 1)); })
-                .find("R must be symmetric positive definite"),
+  EXPECT_NE(message_of([&] { solve_dare(I2, B, I2, -I1); })
+                .find("R must be symmetric positive semidefinite, got smallest eigenvalue -1"),
             std::string::npos);
   EXPECT_NE(message_of([&] { solve_dare(I2, B, MatrixXd::Ones(3, 3), I1); }).find("Q must be"),
             std::string::npos);
@@ -595,6 +596,150 @@ TEST(SolveDare, BadInputAndMissingSolutionsAreNamed) {
   // Scalar with no stabilising solution: x = a^2 x r / (r + x) + q, a = 1, q = -1, r = 1 gives
   // x^2 + x + 1 = 0 with roots on the unit circle's image.
   EXPECT_THROW(solve_dare(I1, I1, -I1, I1), flexarm::NoStabilizingSolution);
+}
+
+// --- the extended-pencil (QZ) path: singular and badly conditioned R ---
+
+TEST(ReorderQz, InsideTheUnitCircleFirstAndTheDeflatingSubspacesHold) {
+  std::mt19937 gen(31);
+  for (int n : {1, 2, 5, 12, 30}) {
+    const MatrixXd A = random_matrix(gen, n, n);
+    MatrixXd B = random_matrix(gen, n, n);
+    if (n > 2) B.row(1).setZero();  // a singular B: an infinite eigenvalue
+    MatrixXcd S, T, V;
+    flexarm::linalg::complex_qz(A, B, S, T, V, "a random pencil");
+    int expected = 0;
+    for (int k = 0; k < n; ++k) expected += std::abs(S(k, k)) < std::abs(T(k, k));
+    int swaps = 0;
+    const int inside = flexarm::linalg::reorder_qz(S, T, V, swaps);
+    EXPECT_EQ(inside, expected) << n;
+    for (int k = 0; k < n; ++k) {
+      EXPECT_EQ(std::abs(S(k, k)) < std::abs(T(k, k)), k < inside) << n << " " << k;
+    }
+    EXPECT_EQ(S.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0);
+    EXPECT_EQ(T.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0);
+    EXPECT_LT((V.adjoint() * V - MatrixXcd::Identity(n, n)).norm(), 1e-13);
+    // A V = W S and B V = W T with W unitary: W = A V S^-1 where S is well conditioned; here
+    // checked as: each leading k columns V_k span a deflating subspace, A V_k and B V_k lie in
+    // the span of the same k orthonormal columns (those of [A V_k, B V_k] from a QR).
+    const MatrixXcd Ac = A.cast<std::complex<double>>(), Bc = B.cast<std::complex<double>>();
+    for (int k = 1; k <= n; ++k) {
+      MatrixXcd both(n, 2 * k);
+      both << Ac * V.leftCols(k), Bc * V.leftCols(k);
+      const Eigen::JacobiSVD<MatrixXcd> svd(both);
+      const double sigma = k < n ? svd.singularValues()(k) : 0.0;  // rank k
+      EXPECT_LT(sigma, 1e-12 * (A.norm() + B.norm())) << n << " " << k;
+    }
+    // The eigenvalues are those of the pencil: det(A - lambda B) = 0 at each finite one.
+    for (int k = 0; k < n; ++k) {
+      if (std::abs(T(k, k)) < 1e-8 * B.norm()) continue;
+      const std::complex<double> lambda = S(k, k) / T(k, k);
+      const Eigen::JacobiSVD<MatrixXcd> svd(Ac - lambda * Bc);
+      EXPECT_LT(svd.singularValues()(n - 1), 1e-10 * (A.norm() + std::abs(lambda) * B.norm()))
+          << n << " " << k;
+    }
+  }
+}
+
+TEST(SolveDare, VanDoorensSingularRExampleHasTheIdentityAsSolution) {
+  // DAREX Example 1.1 (Van Dooren 1981, Ex. II; Abels and Benner 1999): R = 0, X = I, K = [2 -1],
+  // A - B K = [0 0; 1 0] (nilpotent).
+  MatrixXd A(2, 2), B(2, 1), Q = MatrixXd::Zero(2, 2);
+  A << 2, -1, 1, 0;
+  B << 1, 0;
+  Q(1, 1) = 1.0;
+  const auto r = solve_dare(A, B, Q, MatrixXd::Zero(1, 1));
+  EXPECT_EQ(r.method, "pencil");
+  EXPECT_LT((r.X - MatrixXd::Identity(2, 2)).norm(), 1e-14);
+  EXPECT_NEAR(r.K(0, 0), 2.0, 1e-14);
+  EXPECT_NEAR(r.K(0, 1), -1.0, 1e-14);
+  EXPECT_LT(r.closed_loop_eigenvalues.cwiseAbs().maxCoeff(), 1e-7);  // a double zero
+}
+
+TEST(SolveDare, SingularAndIllConditionedRMatchTheRiccatiRecursion) {
+  // The recursion needs only R + B^T X B > 0, which Q > 0 and B of full column rank give.
+  std::mt19937 gen(37);
+  for (int n : {2, 4, 7, 12}) {
+    const int m = 1 + n / 3;
+    const MatrixXd A = 0.6 * random_matrix(gen, n, n), B = random_matrix(gen, n, m);
+    const MatrixXd C = random_matrix(gen, n, n);
+    const MatrixXd Q = C.transpose() * C + MatrixXd::Identity(n, n);
+    MatrixXd singular = MatrixXd::Identity(m, m);
+    singular(0, 0) = 0.0;
+    MatrixXd ill = MatrixXd::Identity(m, m);
+    ill(0, 0) = 1e-12;  // m >= 2: cond(R) = 1e12 > 1e8, not the fast path
+    for (const MatrixXd& R : {MatrixXd(MatrixXd::Zero(m, m)), singular, ill}) {
+      if (m == 1 && R(0, 0) > 0.0) continue;  // a positive scalar is perfectly conditioned
+      const auto r = solve_dare(A, B, Q, R);
+      EXPECT_EQ(r.method, "pencil") << n;
+      const MatrixXd reference = riccati_recursion(A, B, Q, R);
+      EXPECT_LT((r.X - reference).norm(), 1e-10 * reference.norm()) << n;
+      EXPECT_LT(dare_residual_norm(A, B, Q, R, r.X), 1e-13) << n;
+      EXPECT_LT((A - B * r.K).eigenvalues().cwiseAbs().maxCoeff(), 1.0) << n;
+    }
+    // The well-conditioned R keeps the fast path.
+    EXPECT_EQ(solve_dare(A, B, Q, MatrixXd::Identity(m, m)).method, "cayley");
+  }
+}
+
+TEST(SolveDare, SingularRWithCrossTermAndDescriptorAreTheTransformedProblems) {
+  std::mt19937 gen(41);
+  const int n = 5, m = 2;
+  const MatrixXd A = random_matrix(gen, n, n), B = random_matrix(gen, n, m);
+  const MatrixXd C = random_matrix(gen, n, n);
+  const MatrixXd Q = C.transpose() * C + MatrixXd::Identity(n, n);
+  MatrixXd R = MatrixXd::Zero(m, m);
+  R(1, 1) = 2.0;
+  const MatrixXd E = MatrixXd::Identity(n, n) + 0.3 * random_matrix(gen, n, n);
+  const MatrixXd Ei = E.inverse();
+  const auto descriptor = solve_dare(A, B, Q, R, std::nullopt, E);
+  const auto standard = solve_dare(Ei * A, Ei * B, Q, R);
+  EXPECT_EQ(descriptor.method, "pencil");
+  EXPECT_LT((E.transpose() * descriptor.X * E - standard.X).norm(), 1e-10 * standard.X.norm());
+  // A cross term cannot be removed by R^-1 here; the reference is the Riccati recursion with
+  // S in it ([Q S; S^T R] need not be >= 0 for this X: the recursion still converges here).
+  const MatrixXd S = 0.2 * random_matrix(gen, n, m);
+  const auto cross = solve_dare(A, B, Q, R, S);
+  MatrixXd X = Q;
+  for (int k = 0; k < 20000; ++k) {
+    const MatrixXd F = A.transpose() * X * B + S;
+    MatrixXd next = Q + A.transpose() * X * A -
+                    F * (R + B.transpose() * X * B).ldlt().solve(F.transpose());
+    next = 0.5 * (next + next.transpose()).eval();
+    const bool done = (next - X).norm() <= 1e-15 * next.norm();
+    X = next;
+    if (done) break;
+  }
+  EXPECT_LT((cross.X - X).norm(), 1e-10 * X.norm());
+}
+
+TEST(SolveDare, IllPosedSingularRIsRefusedWithTheReason) {
+  MatrixXd A(2, 2), B(2, 2);
+  A << 0.5, 0, 0, 2;
+  B << 1, 0, 1, 0;  // the second input does nothing, and R does not weight it
+  MatrixXd R = MatrixXd::Zero(2, 2);
+  R(0, 0) = 1.0;
+  const MatrixXd I2 = MatrixXd::Identity(2, 2);
+  EXPECT_THROW(solve_dare(A, B, I2, R), flexarm::NoStabilizingSolution);
+  EXPECT_NE(message_of([&] { solve_dare(A, B, I2, R); }).find("R + B^T X B is singular"),
+            std::string::npos);
+  // A rotation that the cost does not see, with R = 0 and a (zero) cross term so that only the
+  // pencil's unit-circle test can see it: A = blkdiag(rotation, 0.5), Q = diag(0, 0, 1).
+  MatrixXd A3 = MatrixXd::Zero(3, 3), b(3, 1), Q3 = MatrixXd::Zero(3, 3);
+  A3.topLeftCorner(2, 2) << std::cos(0.3), -std::sin(0.3), std::sin(0.3), std::cos(0.3);
+  A3(2, 2) = 0.5;
+  b << 0, 1, 1;
+  Q3(2, 2) = 1.0;
+  const MatrixXd Z1 = MatrixXd::Zero(1, 1), S = MatrixXd::Zero(3, 1);
+  EXPECT_THROW(solve_dare(A3, b, Q3, Z1, S), flexarm::NoStabilizingSolution);
+  const std::string circle = message_of([&] { solve_dare(A3, b, Q3, Z1, S); });
+  EXPECT_NE(circle.find("unit circle"), std::string::npos) << circle;
+  // Without S the PBH test names the mode first.
+  EXPECT_THROW(solve_dare(A3, b, Q3, Z1), flexarm::NotDetectable);
+  // No cost at all (Q, S, R = 0): the pencil is singular, every gain is as good as any other.
+  EXPECT_NE(message_of([&] { solve_dare(A3, b, MatrixXd::Zero(3, 3), Z1, S); })
+                .find("pencil is singular"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ def dare_condition(A, B, Q, R, X) -> float:
     return float(inv * (np.linalg.norm(Q) + na**2 * nx + na**2 * np.linalg.norm(G) * nx**2) / nx)
 
 
-def compare_with_scipy(A, B, Q, R, S=None, E=None) -> float:
+def compare_with_scipy(A, B, Q, R, S=None, E=None, method="auto") -> float:
     """Solve with both; assert agreement within the conditioning; return flexarm's residual."""
     if E is None:
         x_scipy = linalg.solve_discrete_are(A, B, Q, R, s=S)
@@ -56,7 +56,9 @@ def compare_with_scipy(A, B, Q, R, S=None, E=None) -> float:
         # the equivalent standard problem in E^T X E with (E^-1 A, E^-1 B).
         Ei = np.linalg.inv(E)
         x_scipy = Ei.T @ linalg.solve_discrete_are(Ei @ A, Ei @ B, Q, R, s=S) @ Ei
-    result = flexarm.dare(A, B, Q, R, S, E)
+    result = flexarm.dare(A, B, Q, R, S, E, method=method)
+    if method != "auto":
+        assert result.method == method
     r_flexarm = residual(A, B, Q, R, S, E, result.X)
     r_scipy = residual(A, B, Q, R, S, E, x_scipy)
     assert r_flexarm <= 10 * r_scipy or r_flexarm < 1e-13, (r_flexarm, r_scipy)
@@ -101,6 +103,17 @@ def test_cross_term_and_descriptor_agree_with_scipy():
         compare_with_scipy(A, B, Q, R, S=S, E=E)
 
 
+def test_the_extended_pencil_alone_agrees_with_scipy():
+    """The QZ path on problems the fast path also solves: random orders 1-20, with S and E."""
+    rng = np.random.default_rng(521)
+    for n in (1, 2, 5, 9, 20):
+        A, B, Q, R = random_system(rng, n, 1 + n // 4)
+        compare_with_scipy(A, B, Q, R, method="pencil")
+        S = 0.3 * rng.standard_normal(B.shape)
+        E = np.eye(n) + 0.2 * rng.standard_normal((n, n))
+        compare_with_scipy(A, B, Q + S @ np.linalg.solve(R, S.T), R, S=S, E=E, method="pencil")
+
+
 def test_widely_scaled_systems_agree_with_scipy():
     rng = np.random.default_rng(517)
     for n, decades in ((4, 6), (8, 8), (15, 10)):
@@ -108,8 +121,11 @@ def test_widely_scaled_systems_agree_with_scipy():
         t = np.logspace(-decades / 2, decades / 2, n)
         compare_with_scipy(A * t[None, :] / t[:, None], B / t[:, None], Q * np.outer(t, t), R)
         # cheap control: the Cayley transform's condition grows as the weights' ratio squared
-        # (docs/lqr.md, Sec. 10); refinement restores the accuracy up to 1e4 here
+        # (docs/lqr.md, Sec. 10); refinement restores the accuracy up to 1e4 here, and at 1e8
+        # the Cayley path fails and the extended pencil solves it
         compare_with_scipy(A, B, 1e4 * Q, R / 1e4)
+        assert flexarm.dare(A, B, 1e8 * Q, R / 1e8).method == "pencil"
+        compare_with_scipy(A, B, 1e8 * Q, R / 1e8)
         compare_with_scipy(A, 1e-4 * B, Q, R)  # an input that barely acts
 
 
@@ -176,8 +192,12 @@ def test_bad_input_and_missing_solutions_are_named():
         flexarm.dare(np.ones((2, 3)), B, Q, R)
     with pytest.raises(flexarm.InvalidParameterError, match="Q must be symmetric"):
         flexarm.dare(A, B, np.array([[1.0, 0.5], [0.0, 1.0]]), R)
-    with pytest.raises(flexarm.InvalidParameterError, match="R must be symmetric positive"):
+    with pytest.raises(flexarm.InvalidParameterError, match="R must be symmetric positive semi"):
         flexarm.dare(A, B, Q, -1.0)
+    with pytest.raises(flexarm.InvalidParameterError, match="method must be 'auto'"):
+        flexarm.dare(A, B, Q, R, method="qz")
+    with pytest.raises(flexarm.InvalidParameterError, match="method cayley needs R positive"):
+        flexarm.dare(A, B, Q, 0.0, method="cayley")
     with pytest.raises(flexarm.InvalidParameterError, match="E must be nonsingular"):
         flexarm.dare(A, B, Q, R, E=np.zeros((2, 2)))
     with pytest.raises(flexarm.InvalidParameterError, match="S must be 2 x 1"):

@@ -5,7 +5,8 @@
 ///
 /// Continuous (CARE, paper Sec. 4.2, Eq. (16)-(18)), by Laub's Hamiltonian Schur method:
 ///   A^T X + X A - (X B + N) R^-1 (B^T X + N^T) + Q = 0,   K = R^-1 (B^T X + N^T)   (lqr.md (1))
-/// Discrete (DARE), by the ordered Schur method on the Cayley-transformed symplectic pencil:
+/// Discrete (DARE), by the ordered Schur method on the Cayley-transformed symplectic pencil where
+/// R is well conditioned, by ordered QZ on the extended (2n + m) pencil otherwise (R singular):
 ///   A^T X A - E^T X E - (A^T X B + S) (R + B^T X B)^-1 (B^T X A + S^T) + Q = 0,
 ///   K = (R + B^T X B)^-1 (B^T X A + S^T)                                           (lqr.md (10))
 ///
@@ -16,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 
 #include "flexarm/core/error.hpp"
 
@@ -112,8 +114,19 @@ double care_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
                      const std::optional<Eigen::MatrixXd>& N,
                      const Eigen::Ref<const Eigen::MatrixXd>& X);
 
+/// How solve_dare() computes the stable deflating subspace (docs/lqr.md, Sec. 10).
+enum class DareMethod {
+  /// The Cayley path where R is positive definite with cond(R) <= 1e8, and the extended
+  /// pencil where it is not, where the Cayley path fails, or where its residual stays above
+  /// 1e-12 (then the better of the two is returned).
+  kAuto,
+  kCayley,  ///< only the Cayley path (fast; needs R positive definite)
+  kPencil,  ///< only the extended pencil (ordered QZ; any R >= 0)
+};
+
 /// Options of solve_dare(). The defaults suit well-posed problems of any scaling.
 struct DareOptions {
+  DareMethod method = DareMethod::kAuto;
   /// Symplectic diagonal balancing of the transformed pencil (docs/lqr.md, Sec. 10).
   bool balance = true;
   /// X = rho Y with rho = 2^round(log2 sqrt(||Q|| / ||G||)), as CareOptions::scale.
@@ -125,7 +138,9 @@ struct DareOptions {
   double max_residual = 1e-6;
   /// Relative tolerance of the unit-circle test: a pencil eigenvalue lambda with
   /// |Re mu| <= circle_tolerance * ||W||_1, mu = (lambda - 1) / (lambda + 1) the eigenvalue of
-  /// the Cayley-transformed matrix W, counts as on the unit circle.
+  /// the Cayley-transformed matrix W (fast path), or lambda = alpha / beta of the extended
+  /// pencil with ||alpha| - |beta|| <= circle_tolerance * max(|alpha|, |beta|) (QZ path),
+  /// counts as on the unit circle.
   double circle_tolerance = 1e-10;
   /// Relative tolerance of the PBH rank tests, as CareOptions::rank_tolerance.
   double rank_tolerance = 1e-10;
@@ -145,23 +160,29 @@ struct DareResult {
   /// 1-norm condition number of U11 in X = U21 U11^-1, as CareResult::u11_condition.
   double u11_condition = 0.0;
   /// 1-norm condition number of L + M, the matrix inverted by the Cayley transform (docs/lqr.md,
-  /// Eq. (11)): large when the pencil has eigenvalues near -1.
+  /// Eq. (11)): large when the pencil has eigenvalues near -1. 0 where method is "pencil".
   double cayley_condition = 0.0;
+  /// The path that gave X: "cayley" (the fast path) or "pencil" (ordered QZ on the extended
+  /// pencil), as chosen by DareOptions::method (docs/lqr.md, Sec. 10).
+  std::string method = "cayley";
   double scaling = 1.0;      ///< rho of DareOptions::scale, a power of 2
   int refinement_steps = 0;  ///< refinement steps kept
-  int schur_swaps = 0;       ///< adjacent swaps done by the Schur reordering
+  int schur_swaps = 0;       ///< adjacent swaps done by the Schur (or QZ) reordering
 };
 
 /// Solves the DARE (docs/lqr.md, Eq. (10)) for its stabilising solution.
 /// @param A n x n, B n x m, Q n x n symmetric (indefinite allowed), R m x m symmetric positive
-///   definite, S n x m cross weight (cost sum x^T Q x + 2 x^T S u + u^T R u), E n x n
-///   nonsingular (descriptor E x_{k+1} = A x_k + B u_k). Symmetry is checked to a relative 1e-10
-///   and then enforced.
+///   semidefinite (singular allowed: only R + B^T X B must be invertible), S n x m cross weight
+///   (cost sum x^T Q x + 2 x^T S u + u^T R u), E n x n nonsingular (descriptor
+///   E x_{k+1} = A x_k + B u_k). Symmetry is checked to a relative 1e-10 and then enforced.
+///   By default R positive definite with cond(R) <= 1e8 takes the fast (Cayley) path; any other
+///   R, or a fast path that fails, the extended pencil (DareOptions::method).
 /// @throws InvalidArgument for sizes that do not match, non-finite entries, Q or R not symmetric,
-///   R not positive definite, E singular.
+///   R with a negative eigenvalue, E singular, DareMethod::kCayley with R not positive definite.
 /// @throws NotStabilizable if an eigenvalue of (A, E) with |lambda| >= 1 is uncontrollable.
 /// @throws NotDetectable if an eigenvalue on the unit circle is unobservable from the cost.
-/// @throws NoStabilizingSolution for pencil eigenvalues on the unit circle, a Schur iteration or
+/// @throws NoStabilizingSolution for pencil eigenvalues on the unit circle, a singular pencil,
+///   an input with neither effect nor cost, R + B^T X B singular, a Schur/QZ iteration or
 ///   reordering that does not converge, a singular U11, a gain that does not stabilise, or a
 ///   residual above DareOptions::max_residual.
 DareResult solve_dare(const Eigen::Ref<const Eigen::MatrixXd>& A,
