@@ -127,9 +127,10 @@ enum class DareMethod {
 /// Options of solve_dare(). The defaults suit well-posed problems of any scaling.
 struct DareOptions {
   DareMethod method = DareMethod::kAuto;
-  /// Symplectic diagonal balancing of the transformed pencil (docs/lqr.md, Sec. 10).
+  /// Symplectic diagonal balancing of the transformed pencil (docs/lqr.md, Sec. 10); on the
+  /// extended pencil, where the balanced pencil is refused, the unbalanced one is tried.
   bool balance = true;
-  /// X = rho Y with rho = 2^round(log2 sqrt(||Q|| / ||G||)), as CareOptions::scale.
+  /// X = rho Y with rho = 2^round(log2 sqrt(||Q|| / ||G||)), as CareOptions::scale (Cayley path).
   bool scale = true;
   /// Bound on the Newton (Hewer) correction steps tried on the Schur solution; each is kept
   /// only if it lowers the relative residual. 0 returns the Schur solution as it is.
