@@ -398,6 +398,32 @@ Returns
 SampledLoopResult
 )doc");
 
+  m.def(
+      "sampled_spectral_radius",
+      [](const DelayLoop& loop, int d, double rate_hz, int computation_delay_samples) {
+        return sampled_spectral_radius(loop, d, rate_hz, computation_delay_samples);
+      },
+      py::arg("loop"), py::arg("d"), py::arg("rate_hz") = 1000.0,
+      py::arg("computation_delay_samples") = 0,
+      R"doc(
+The spectral radius of the sampled loop at d samples: analyze_sampled_loop(...).spectral_radius,
+the same number, without the eigenvalues and the scan over the delay.
+
+Parameters
+----------
+loop : DelayLoop
+d : int
+    Delay, samples, >= 1.
+rate_hz : float
+    Sampling rate, Hz.
+computation_delay_samples : int
+    c, samples between measurement and actuation (Eq. (D15)); 0: none.
+
+Returns
+-------
+float
+)doc");
+
   py::class_<CriticalPoint>(m, "CriticalPoint", "A point of a critical-delay curve.")
       .def_readonly("gain", &CriticalPoint::gain)
       .def_readonly("tau", &CriticalPoint::tau, "s")

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AmmModel', 'BATCH_STATUS', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'LqgController', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdFeedforwardController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledGainBoundary', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'sampled_gain_boundary', 'simulate', 'simulate_batch', 'simulate_batch_metrics', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
+__all__: list[str] = ['AmmModel', 'BATCH_STATUS', 'BeamParameters', 'CareResult', 'CharacteristicRoot', 'CriticalPoint', 'Crossing', 'CrossingAnalysis', 'DIVERGENCE_FACTOR', 'Damping', 'DareResult', 'DelayEvent', 'DelayInterval', 'DelayLoop', 'DelayStabilityResult', 'DelayedFeedbackController', 'DigitalShaper', 'GeneralPlant', 'HAS_CVODE', 'LinearPlant', 'LqgController', 'ModeNormalization', 'NonlinearModel', 'OpenLoop', 'PdController', 'PdFeedforwardController', 'PdSaturatedController', 'QuasiPolynomial', 'RK4_IMAGINARY_AXIS_LIMIT', 'ReferenceProfile', 'RootsResult', 'SENSORS', 'SampledGainBoundary', 'SampledLoopResult', 'Shaper', 'StabilityChart', 'StateFeedbackController', 'SumController', 'ZeroRoot', 'ZohDiscretization', 'analyze_crossings', 'analyze_delay_stability', 'analyze_sampled_loop', 'care_residual', 'characteristic_coefficients', 'characteristic_value', 'clamped_free_eigenvalue', 'dare_residual', 'delay_in_samples', 'delay_loop', 'delay_loop_from_coefficients', 'design_shaper', 'dfs_delay_loop', 'exact_beam_ratios', 'exact_eigenvalues', 'exact_frequencies', 'frequency_determinant', 'lifted_loop_matrix', 'limits', 'make_general_plant', 'make_plant', 'newton_root', 'reference_profile', 'residual_vibration', 'rightmost_roots', 'rk4_stability', 'sampled_gain_boundary', 'sampled_spectral_radius', 'simulate', 'simulate_batch', 'simulate_batch_metrics', 'solve_care', 'solve_dare', 'stability_chart', 'zoh_discretize']
 class BeamParameters:
     """
     Beam, hub and payload parameters in SI units (defaults: the paper's aluminium arm).
@@ -1849,6 +1849,25 @@ def sampled_gain_boundary(A: typing.Annotated[numpy.typing.NDArray[numpy.float64
     Returns
     -------
     SampledGainBoundary
+    """
+def sampled_spectral_radius(loop: DelayLoop, d: typing.SupportsInt | typing.SupportsIndex, rate_hz: typing.SupportsFloat | typing.SupportsIndex = 1000.0, computation_delay_samples: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
+    """
+    The spectral radius of the sampled loop at d samples: analyze_sampled_loop(...).spectral_radius,
+    the same number, without the eigenvalues and the scan over the delay.
+    
+    Parameters
+    ----------
+    loop : DelayLoop
+    d : int
+        Delay, samples, >= 1.
+    rate_hz : float
+        Sampling rate, Hz.
+    computation_delay_samples : int
+        c, samples between measurement and actuation (Eq. (D15)); 0: none.
+    
+    Returns
+    -------
+    float
     """
 def zoh_discretize(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], period: typing.SupportsFloat | typing.SupportsIndex) -> ZohDiscretization:
     """

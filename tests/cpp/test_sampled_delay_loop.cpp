@@ -243,6 +243,26 @@ TEST(SampledDelayLoop, ContinuousCriticalDelayIsSeenByAFastSampledSimulation) {
   EXPECT_GT(moving_norm(s2.states, last), 1e2 * moving_norm(s2.states, 2000));
 }
 
+TEST(SampledDelayLoop, TheRadiusAloneIsTheAnalysisRadius) {
+  // run()'s pre-run check computes only the radius: the same number as the whole analysis,
+  // bit for bit, on stable and unstable loops, with and without a computation delay
+  const auto model = paper_model();
+  for (const double k : {55.0, 300.0, -20.0}) {
+    const auto loop = flexarm::dfs_delay_loop(model, k);
+    for (const int d : {1, 5, 12}) {
+      for (const int c : {0, 2}) {
+        const auto full = flexarm::analyze_sampled_loop(loop, d, {1000.0, 20, c});
+        EXPECT_EQ(flexarm::sampled_spectral_radius(loop, d, 1000.0, c), full.spectral_radius)
+            << "k = " << k << ", d = " << d << ", c = " << c;
+      }
+    }
+  }
+  const auto loop = flexarm::dfs_delay_loop(model, 300.0);
+  EXPECT_GT(flexarm::sampled_spectral_radius(loop, 5, 1000.0), 1.0);
+  EXPECT_LT(flexarm::sampled_spectral_radius(flexarm::dfs_delay_loop(model, 55.0), 5, 1000.0),
+            1.0);
+}
+
 TEST(SampledDelayLoop, BadInputIsRefused) {
   using flexarm::InvalidArgument;
   const auto loop = flexarm::dfs_delay_loop(paper_model(), 55.0);
@@ -254,6 +274,9 @@ TEST(SampledDelayLoop, BadInputIsRefused) {
   EXPECT_THROW(flexarm::lifted_loop_matrix(loop, zoh, 0), InvalidArgument);
   EXPECT_THROW(flexarm::lifted_loop_matrix(loop, zoh, 5, -1), InvalidArgument);
   EXPECT_THROW(flexarm::analyze_sampled_loop(loop, 5, {1000.0, 0, -1}), InvalidArgument);
+  EXPECT_THROW(flexarm::sampled_spectral_radius(loop, 0, 1000.0), InvalidArgument);
+  EXPECT_THROW(flexarm::sampled_spectral_radius(loop, 5, 0.0), InvalidArgument);
+  EXPECT_THROW(flexarm::sampled_spectral_radius(loop, 5, 1000.0, -1), InvalidArgument);
 }
 
 }  // namespace

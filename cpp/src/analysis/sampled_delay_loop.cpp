@@ -113,6 +113,18 @@ double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& z
   return detail::sampled_radius(loop, zoh, p.persistent_original, d, nullptr, c);
 }
 
+double sampled_spectral_radius(const DelayLoop& loop, int delay_samples, double rate_hz,
+                               int computation_delay_samples) {
+  // the checks and the arithmetic of analyze_sampled_loop up to its spectral_radius
+  detail::require_positive("rate_hz", rate_hz);
+  detail::require(delay_samples >= 1, "delay (samples) d", "an integer >= 1", delay_samples);
+  const int c = computation_delay_samples;
+  detail::require(c >= 0, "computation_delay_samples", "an integer >= 0", c);
+  const detail::PreparedLoop p = detail::prepare(loop);
+  const ZohDiscretization zoh = zoh_discretize(loop.A, loop.b, 1.0 / rate_hz);
+  return detail::sampled_radius(loop, zoh, p.persistent_original, delay_samples, nullptr, c);
+}
+
 SampledLoopResult analyze_sampled_loop(const DelayLoop& loop, int delay_samples,
                                        const SampledOptions& options) {
   detail::require_positive("rate_hz", options.rate_hz);

@@ -71,4 +71,14 @@ SampledLoopResult analyze_sampled_loop(const DelayLoop& loop, int delay_samples,
 double sampled_spectral_radius(const DelayLoop& loop, const ZohDiscretization& zoh, int d,
                                int c = 0);
 
+/// The spectral radius of the loop sampled at `rate_hz` with d samples of delay and c of
+/// computation delay: analyze_sampled_loop(loop, d, {rate_hz, 0, c}).spectral_radius, the same
+/// number from the same arithmetic, without the sorted eigenvalues and the scan over d (six
+/// times the work for the paper's loop). The pre-run check of flexarm.simulation.run needs only
+/// this.
+/// @throws InvalidArgument for an invalid loop, d < 1, c < 0 or a rate that is not > 0.
+/// @throws NumericalError if the eigenvalue iteration fails.
+double sampled_spectral_radius(const DelayLoop& loop, int delay_samples, double rate_hz,
+                               int computation_delay_samples = 0);
+
 }  // namespace flexarm
