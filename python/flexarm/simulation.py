@@ -286,6 +286,18 @@ def batch_trajectory(
     )
 
 
+def _law_key(controller: Any) -> str | None:
+    """What the sampled loop's radius depends on besides the scenario: the law's kind and
+    gains, exactly (``repr`` of a float round-trips); None for a law not judged."""
+    if isinstance(controller, _core.DelayedFeedbackController):
+        return f"dfs {controller.gain!r} {controller.delay_samples}"
+    if isinstance(controller, _core.StateFeedbackController):
+        return "state feedback " + np.asarray(controller.gain, dtype=float).tobytes().hex()
+    if isinstance(controller, (_core.PdController, _core.PdFeedforwardController)):
+        return f"pd {controller.kp!r} {controller.kd!r}"
+    return None
+
+
 def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None:
     """The spectral radius of the loop sampled at the scenario's rate, for the laws whose
     sampled loop is one matrix: PD (also with feed-forward, whose feedback is the PD) and state
@@ -294,32 +306,44 @@ def sampled_spectral_radius(scenario: Scenario, controller: Any) -> float | None
     None for the others (open loop, saturation, sums), whose loop is not judged here, and for
     PD and state feedback under a computation delay (``[actuator] delay_samples``), and for
     a nonlinear plant (the linear loop is only its motion near rest; its run is stopped at
-    the divergence bound instead)."""
+    the divergence bound instead).
+
+    Computed once per scenario and law (``Scenario.cached``, keyed by the law's kind and
+    gains): the scenario is immutable, so only another law can change it."""
     if scenario.tables.model.kind != "linear":
         return None
+    key = _law_key(controller)
+    if key is None:
+        return None
+    return scenario.cached(
+        f"simulation.sampled_radius {key}", lambda: _sampled_radius(scenario, controller)
+    )
+
+
+def _sampled_radius(scenario: Scenario, controller: Any) -> float | None:
     model = scenario.model
     computation_delay = scenario.tables.actuator.delay_samples
     if isinstance(controller, _core.DelayedFeedbackController):
-        loop = _core.dfs_delay_loop(model, controller.gain)
-        result = _core.analyze_sampled_loop(
-            loop,
-            controller.delay_samples,
-            scenario.rate_hz,
-            computation_delay_samples=computation_delay,
+        # the radius alone: analyze_sampled_loop also scans the delays up to the largest
+        # stable one, six times the work (19 against 117 us: bench/bench_simulate.py)
+        return float(
+            _core.sampled_spectral_radius(
+                _core.dfs_delay_loop(model, controller.gain),
+                controller.delay_samples,
+                scenario.rate_hz,
+                computation_delay_samples=computation_delay,
+            )
         )
-        return float(result.spectral_radius)
     if computation_delay > 0:
         return None
     if isinstance(controller, _core.StateFeedbackController):
         K = np.asarray(controller.gain, dtype=float).ravel()
-    elif isinstance(controller, (_core.PdController, _core.PdFeedforwardController)):
+    else:  # PD, with or without feed-forward (_law_key)
         K = np.zeros(model.n_states)
         K[0], K[model.hub_velocity_index] = controller.kp, controller.kd
-    else:
-        return None
-    from flexarm.lqr import analyse_gain  # SciPy: imported only where a gain is judged
-
-    return float(analyse_gain(model, K, scenario.rate_hz).sampled_spectral_radius)
+    # eig(Phi - Gamma K), as flexarm.lqr.analyse_gain computes it (without importing SciPy)
+    zoh = _core.zoh_discretize(model.A, model.B[:, 0], 1.0 / scenario.rate_hz)
+    return float(np.abs(np.linalg.eigvals(zoh.Phi - np.outer(zoh.Gamma, K))).max())
 
 
 def run(scenario: Scenario, controller: str) -> Trajectory:

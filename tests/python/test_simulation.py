@@ -145,3 +145,105 @@ def test_pipelined_yields_each_input_prepared_and_simulated_in_order(count):
     out = list(pipelined("test", lambda w: w + 0.5, simulate, iter(range(count))))
     assert out == [(w + 0.5, (w + 0.5) * 10) for w in range(count)]
     assert seen == [False] * count  # in the worker thread, beside the main one
+
+
+# ---- the pre-run check: the radius alone, once per scenario and law -----------------------
+
+
+def _core_run(scenario, name):
+    """What run() asks of the C++ core, called directly."""
+    from flexarm import _core
+    from flexarm.simulation import make_controller, options
+
+    return _core.simulate(
+        scenario.plant,
+        make_controller(scenario, name),
+        scenario.initial_state,
+        **options(scenario),
+        **scenario.signals,
+        divergence_factor=_core.DIVERGENCE_FACTOR,
+    )
+
+
+def _same_bits(traj, result):
+    for key in ("time", "states", "control", "outputs"):
+        assert getattr(traj, key).tobytes() == result[key].tobytes(), key
+
+
+def test_the_pre_run_radius_is_the_sampled_loop_analysis_radius():
+    """The check computes the radius alone; it is the whole analysis' number, bit for bit."""
+    from flexarm import _core
+
+    model = load_scenario().model
+    for k in (55.0, 300.0):
+        loop = _core.dfs_delay_loop(model, k)
+        for d, c in ((5, 0), (3, 2)):
+            full = _core.analyze_sampled_loop(loop, d, 1000.0, computation_delay_samples=c)
+            radius = _core.sampled_spectral_radius(loop, d, 1000.0, computation_delay_samples=c)
+            assert radius == full.spectral_radius
+    with pytest.raises(ValueError, match="rate_hz"):
+        _core.sampled_spectral_radius(_core.dfs_delay_loop(model, 55.0), 5, 0.0)
+
+
+def test_the_cached_radius_follows_the_law_and_the_scenario(monkeypatch):
+    """The radius is computed once per scenario and law: another gain, on another scenario or
+    on the same one, is judged again, and an unstable loop is still refused before it runs."""
+    from flexarm import _core, simulation
+    from flexarm.exceptions import NumericalError
+
+    computed = []
+    radius = _core.sampled_spectral_radius
+    monkeypatch.setattr(
+        _core, "sampled_spectral_radius", lambda *a, **k: computed.append(a[1:]) or radius(*a, **k)
+    )
+    simulated = []
+    simulate = _core.simulate
+    monkeypatch.setattr(_core, "simulate", lambda *a, **k: simulated.append(1) or simulate(*a, **k))
+
+    s = load_scenario()
+    assert np.isfinite(run(s, "dfs").states).all()
+    assert np.isfinite(run(s, "dfs").states).all()
+    assert len(computed) == 1 and len(simulated) == 2  # the second run took the cached radius
+    # another scenario: its own radius; k = 300 is unstable at 1 kHz (the C++ test), refused
+    # before anything is simulated
+    unstable = s.with_overrides({"controllers.dfs.k": 300.0})
+    with pytest.raises(NumericalError, match="unstable before it runs"):
+        run(unstable, "dfs")
+    assert len(computed) == 2 and len(simulated) == 2
+    # the same scenario object with another law under the same name: judged again
+    stable_law = simulation.make_controller(s, "dfs")
+    monkeypatch.setattr(
+        simulation,
+        "make_controller",
+        lambda scenario, name: _core.DelayedFeedbackController(300.0, stable_law.delay_samples),
+    )
+    with pytest.raises(NumericalError, match="unstable before it runs"):
+        run(s, "dfs")
+    assert len(computed) == 3 and len(simulated) == 2
+    monkeypatch.setattr(simulation, "make_controller", lambda scenario, name: stable_law)
+    assert np.isfinite(run(s, "dfs").states).all()
+    assert len(computed) == 3 and len(simulated) == 3  # k = 55 again: its cached radius
+    # and back from the unstable scenario to a stable gain: a new scenario, a new radius
+    monkeypatch.undo()
+    stable = unstable.with_overrides({"controllers.dfs.k": 55.0})
+    _same_bits(run(stable, "dfs"), _core_run(s, "dfs"))
+
+
+@pytest.mark.parametrize("controller", ["pd", "lqr"])
+def test_the_cached_radius_of_pd_and_state_feedback_follows_the_rate(controller):
+    """PD and state feedback: eig(Phi - Gamma K) at the scenario's rate, as lqr.analyse_gain
+    computes it, per scenario (the test above for the refusal at 300 Hz)."""
+    from flexarm.lqr import analyse_gain
+    from flexarm.simulation import make_controller, sampled_spectral_radius
+
+    for rate in (1000.0, 300.0):
+        s = load_scenario(overrides={"simulation.rate_hz": rate})
+        law = make_controller(s, controller)
+        if controller == "pd":
+            K = np.zeros(s.model.n_states)
+            K[0], K[s.model.hub_velocity_index] = law.kp, law.kd
+        else:
+            K = np.asarray(law.gain)
+        expected = analyse_gain(s.model, K, rate).sampled_spectral_radius
+        assert sampled_spectral_radius(s, law) == expected
+        assert sampled_spectral_radius(s, law) == expected  # from the cache
