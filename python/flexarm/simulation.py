@@ -24,6 +24,7 @@ __all__ = [
     "Trajectory",
     "call_interruptibly",
     "check_run_size",
+    "expected_run_s",
     "make_controller",
     "options",
     "pipelined",
@@ -55,19 +56,53 @@ P = TypeVar("P")
 #: A call still running after this long shows a progress line on stderr, s.
 PROGRESS_AFTER_S = 2.0
 
+#: A call expected to take at most this long (``expected_s`` of call_interruptibly) runs on
+#: the calling thread, s. Ctrl-C then takes effect when it returns, at most this long later:
+#: well under what a person notices (about 0.1 s), and the progress line would not have shown
+#: before PROGRESS_AFTER_S anyway. A worker thread's start and join cost 0.1 to 0.2 ms here,
+#: five to ten times the paper's whole run (docs/performance.md).
+DIRECT_CALL_S = 0.05
+
+#: A bound on the time of one RK4 plant step per squared state count, s, on the slowest RK4
+#: path: the nonlinear plant with signals (the full path) takes 4e-9 (2 modes: 285 us for
+#: 2,000 steps of 6 states; 10 modes 1.2e-9), the linear fast path 0.1e-9 to 0.2e-9
+#: (docs/nonlinear.md, Sec. 6; docs/performance.md).
+STEP_COST_S = 5e-9
+
+
+def expected_run_s(scenario: Scenario, runs: int = 1) -> float:
+    """A bound on the time ``runs`` runs of the scenario take on one core, s: their RK4 plant
+    steps (samples x substeps) times the squared state count times STEP_COST_S; infinite for
+    CVODE, whose steps are chosen as it goes. ``call_interruptibly(..., expected_s=...)``
+    runs a call this short on the calling thread."""
+    if scenario.tables.simulation.integrator != "rk4":
+        return math.inf
+    steps = scenario.duration_s * scenario.rate_hz * scenario.substeps
+    n = scenario.model.n_states
+    return max(runs, 1) * steps * n * n * STEP_COST_S
+
 
 def call_interruptibly(
-    label: str, func: Callable[..., T], *args: Any, quiet: bool = False, **kwargs: Any
+    label: str,
+    func: Callable[..., T],
+    *args: Any,
+    quiet: bool = False,
+    expected_s: float = math.inf,
+    **kwargs: Any,
 ) -> T:
     """Run a C++ call that releases the GIL in a worker thread, so that Ctrl-C reaches the
     main thread at once (KeyboardInterrupt, which the command line turns into exit status
     130) instead of after the call; a call still running after PROGRESS_AFTER_S shows the
     elapsed time on stderr (unless ``quiet``: the caller shows its own progress). Outside the
-    main thread it is a plain call.
+    main thread it is a plain call, and so is a call whose ``expected_s`` (a bound on its
+    time, e.g. :func:`expected_run_s`) is at most DIRECT_CALL_S: the thread would cost more
+    than the call, and Ctrl-C takes effect when the call returns.
 
     The interrupted computation is abandoned, not stopped: it ends with the process (the
     command line exits), or runs to completion in the background in a library session.
     """
+    if expected_s <= DIRECT_CALL_S:
+        return func(*args, **kwargs)
     if threading.current_thread() is not threading.main_thread():
         return func(*args, **kwargs)
     outcome: dict[str, Any] = {}
@@ -252,6 +287,7 @@ def run_many(
         items,
         states=True,
         **options(scenario),
+        expected_s=expected_run_s(scenario, len(items)),
     )
     for name, error, kind in zip(controllers, result["errors"], result["error_kinds"], strict=True):
         if kind is not None and kind != "invalid" and failed is not None:
@@ -383,6 +419,7 @@ def run(scenario: Scenario, controller: str) -> Trajectory:
             # a state past 1e6 times its scale is no physical run: stop with the time and
             # controller instead of returning 1e233 rad (docs/limits.md)
             divergence_factor=_core.DIVERGENCE_FACTOR,
+            expected_s=expected_run_s(scenario),
         )
     except NumericalError as err:
         raise NumericalError(f"controller {controller}: {err}") from None

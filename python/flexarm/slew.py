@@ -17,6 +17,7 @@ from flexarm.simulation import (
     Trajectory,
     batch_trajectory,
     call_interruptibly,
+    expected_run_s,
     make_controller,
     options,
 )
@@ -179,6 +180,7 @@ def run_slews(
         states=True,
         divergence_factor=_core.DIVERGENCE_FACTOR,
         **opts,
+        expected_s=expected_run_s(first, len(items)),
     )
     for label, error, kind in zip(runs, result["errors"], result["error_kinds"], strict=True):
         if kind in ("numerical", "divergent"):

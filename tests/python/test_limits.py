@@ -254,6 +254,25 @@ def test_ctrl_c_reaches_the_main_thread_during_a_long_call() -> None:
         call_interruptibly("sleeping", time.sleep, 30.0)
 
 
+def test_a_call_expected_to_be_short_runs_on_the_calling_thread() -> None:
+    """No worker thread for a call within DIRECT_CALL_S (its start and join would cost more
+    than the call); an expected long one, or one without an estimate, keeps it, and Ctrl-C
+    still reaches the main thread during it."""
+    import _thread
+    import threading
+    import time
+
+    from flexarm.simulation import DIRECT_CALL_S, call_interruptibly
+
+    main = threading.main_thread()
+    assert call_interruptibly("short", threading.current_thread, expected_s=DIRECT_CALL_S) is main
+    assert call_interruptibly("long", threading.current_thread, expected_s=1.0) is not main
+    assert call_interruptibly("unknown", threading.current_thread) is not main
+    threading.Timer(0.2, _thread.interrupt_main).start()
+    with pytest.raises(KeyboardInterrupt):
+        call_interruptibly("sleeping", time.sleep, 30.0, expected_s=30.0)
+
+
 def test_a_long_call_shows_its_progress_and_returns_its_value(monkeypatch, capsys) -> None:
     import time
 

@@ -147,7 +147,7 @@ def test_pipelined_yields_each_input_prepared_and_simulated_in_order(count):
     assert seen == [False] * count  # in the worker thread, beside the main one
 
 
-# ---- the pre-run check: the radius alone, once per scenario and law -----------------------
+# ---- the cost of the public run path: the pre-run check and the thread -------------------
 
 
 def _core_run(scenario, name):
@@ -247,3 +247,82 @@ def test_the_cached_radius_of_pd_and_state_feedback_follows_the_rate(controller)
         expected = analyse_gain(s.model, K, rate).sampled_spectral_radius
         assert sampled_spectral_radius(s, law) == expected
         assert sampled_spectral_radius(s, law) == expected  # from the cache
+
+
+@pytest.mark.parametrize("controller", ["dfs", "pd", "lqr"])
+def test_run_gives_the_bits_of_core_simulate_on_either_thread(monkeypatch, controller):
+    """A short run is called on the main thread (no worker thread: it would cost more than
+    the run), a long one in the worker that keeps Ctrl-C working; both give the bits of
+    _core.simulate called directly."""
+    import threading
+
+    from flexarm import _core, simulation
+
+    s = load_scenario()
+    expected = _core_run(s, controller)
+    threads = []
+    simulate = _core.simulate
+
+    def spy(*args, **kwargs):
+        threads.append(threading.current_thread() is threading.main_thread())
+        return simulate(*args, **kwargs)
+
+    monkeypatch.setattr(_core, "simulate", spy)
+    _same_bits(run(s, controller), expected)
+    monkeypatch.setattr(simulation, "DIRECT_CALL_S", -1.0)  # every call "long"
+    _same_bits(run(s, controller), expected)
+    assert threads == [True, False]
+
+
+def test_run_many_gives_the_bits_of_the_batch_on_either_thread(monkeypatch):
+    import threading
+
+    from flexarm import _core, simulation
+    from flexarm.simulation import make_controller, options
+
+    s = load_scenario()
+    names = ["pd", "dfs", "lqr"]
+    items = [(s.plant, make_controller(s, n), s.initial_state) for n in names]
+    expected = _core.simulate_batch(items, states=True, **options(s))
+    threads = []
+    batch = _core.simulate_batch
+
+    def spy(*args, **kwargs):
+        threads.append(threading.current_thread() is threading.main_thread())
+        return batch(*args, **kwargs)
+
+    monkeypatch.setattr(_core, "simulate_batch", spy)
+    for _ in range(2):
+        got = run_many(s, names)
+        for i, name in enumerate(names):
+            assert got[name].states.tobytes() == expected["states"][i].tobytes()
+            assert got[name].control.tobytes() == expected["control"][i].tobytes()
+            assert got[name].outputs.tobytes() == expected["outputs"][i].tobytes()
+        monkeypatch.setattr(simulation, "DIRECT_CALL_S", -1.0)
+    assert threads == [True, False]
+
+
+def test_long_runs_keep_the_worker_thread_for_ctrl_c(monkeypatch):
+    """The estimate that decides: the paper's run is far below DIRECT_CALL_S, ten minutes of
+    it, a big batch and CVODE are not (they run in the worker, which Ctrl-C does not wait
+    for: tests/python/test_limits.py)."""
+    import threading
+
+    from flexarm import _core
+    from flexarm.simulation import DIRECT_CALL_S, expected_run_s
+
+    s = load_scenario()
+    assert expected_run_s(s) < DIRECT_CALL_S / 10
+    long = s.with_overrides({"simulation.duration_s": 600.0})
+    assert expected_run_s(long) > DIRECT_CALL_S
+    assert expected_run_s(s, 10_000) > DIRECT_CALL_S
+    assert expected_run_s(s.with_overrides({"simulation.integrator": "cvode"})) == float("inf")
+    threads = []
+    simulate = _core.simulate
+    monkeypatch.setattr(
+        _core,
+        "simulate",
+        lambda *a, **k: threads.append(threading.current_thread().name) or simulate(*a, **k),
+    )
+    assert run(long, "dfs").states.shape[0] == 600_001
+    assert threads == ["flexarm: simulating dfs"]
