@@ -6,7 +6,9 @@ The same model, scenario (the paper's DFS run, 2 s at 1 kHz) and outputs for eac
   (c) scipy.integrate.solve_ivp (tight tolerance) period by period with u held;
   (d) python-control's forced_response on the exactly sampled closed loop (lifted delay).
 Each is checked against flexarm's trajectory before it is timed, and the median time and
-its ratio to flexarm's are printed. Run: python bench/bench_simulate.py
+its ratio to flexarm's are printed. First, the public entry points (flexarm.simulation.run,
+run_many, the maneuver's run_slews, a study) against the _core call each of them makes,
+timed in turn in this process. Run: python bench/bench_simulate.py
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy import integrate, linalg
-from timing import median_time
+from timing import alternating_medians, median_time
 
 from flexarm import _core
 from flexarm.config import load_scenario
@@ -142,10 +144,105 @@ def python_control(F, x0, d, steps, h):
     return resp.states.T[:, : x0.size]
 
 
+def public_paths(repeats: int) -> None:
+    """Each public entry point against the _core call it makes with the same arguments (the
+    laws and items built once, outside the timing): what the Python around the C++ costs."""
+    from flexarm.simulation import make_controller, options, run, run_many
+    from flexarm.slew import run_slews, slew_scenario
+
+    s = load_scenario()
+    law = make_controller(s, "dfs")
+    opts = {**options(s), **s.signals, "divergence_factor": _core.DIVERGENCE_FACTOR}
+    print("the public entry points against the _core call each makes (medians, in turn):")
+
+    def line(name: str, public, core, what: str) -> None:
+        t_public, t_core = alternating_medians([public, core], repeats)
+        print(
+            f"  {name:28s} {t_public * 1e6:9.1f} us   {what:34s} {t_core * 1e6:9.1f} us   "
+            f"x{t_public / t_core:5.2f}"
+        )
+
+    line(
+        "run(paper, 'dfs')",
+        lambda: run(s, "dfs"),
+        lambda: _core.simulate(s.plant, law, s.initial_state, **opts),
+        "_core.simulate",
+    )
+    # the pre-run check on a scenario's first run: the radius alone, and the whole analysis
+    # the check used before
+    loop = _core.dfs_delay_loop(s.model, law.gain)
+    line(
+        "  its check, first run",
+        lambda: _core.sampled_spectral_radius(loop, law.delay_samples, s.rate_hz),
+        lambda: _core.analyze_sampled_loop(loop, law.delay_samples, s.rate_hz),
+        "analyze_sampled_loop",
+    )
+    names = ["pd", "dfs", "lqr"]
+    items = [(s.plant, make_controller(s, n), s.initial_state) for n in names]
+    line(
+        "run_many(paper, 3 laws)",
+        lambda: run_many(s, names),
+        lambda: _core.simulate_batch(items, states=True, **options(s)),
+        "_core.simulate_batch",
+    )
+    slews = {
+        label: slew_scenario(s, {"reference.shaper": shaper})
+        for label, shaper in (("unshaped", "none"), ("zvd", "zvd"))
+    }
+    slew_items = [
+        (v.plant, make_controller(v, "pd-ff"), v.initial_state, v.signals) for v in slews.values()
+    ]
+    line(
+        "run_slews(2 slews, 'pd-ff')",
+        lambda: run_slews(slews, "pd-ff"),
+        lambda: _core.simulate_batch(
+            slew_items, states=True, divergence_factor=_core.DIVERGENCE_FACTOR, **options(s)
+        ),
+        "_core.simulate_batch",
+    )
+    study_paths(repeats)
+
+
+def study_paths(repeats: int) -> None:
+    """A study of 200 DFS runs (one chunk) against its one C++ batch with metrics."""
+    import tempfile
+
+    from flexarm.study import load_study, run_study
+    from flexarm.study.engines import chunks
+    from flexarm.study.runner import prepare_chunk
+
+    text = (
+        '[study]\ncontrollers = ["dfs"]\n[uncertainty]\nsamples = 200\nseed = 1\n'
+        '[uncertainty.parameters]\n"controllers.dfs.k" = '
+        '{ distribution = "uniform", low = 10.0, high = 90.0 }\n'
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "study.toml"
+        path.write_text(text)
+        spec = load_study(path)
+    (chunk,) = chunks(spec, spec.size)
+    batch = prepare_chunk(spec.data, spec.source, spec.controllers, spec.parameters, chunk)
+    t_study, t_prepare, t_core = alternating_medians(
+        [
+            lambda: run_study(spec),
+            lambda: prepare_chunk(spec.data, spec.source, spec.controllers, spec.parameters, chunk),
+            lambda: _core.simulate_batch_metrics(batch.items, batch.residual_from, **batch.options),
+        ],
+        max(repeats // 5, 5),
+    )
+    print(
+        f"  {'run_study(200 DFS runs)':28s} {t_study * 1e6:9.1f} us   "
+        f"{'_core.simulate_batch_metrics':34s} {t_core * 1e6:9.1f} us   x{t_study / t_core:5.2f}"
+        f"\n  {'  of which its scenarios':28s} {t_prepare * 1e6:9.1f} us   (prepare_chunk, Python)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=50)
     args = parser.parse_args()
+    public_paths(max(args.repeats, 200))
+    print()
     print("simulate: the paper's DFS scenario, 2 s at 1 kHz (median of repeated runs)")
     per_run: dict[tuple[int, str], float] = {}
     # 10 modes reach 828 Hz: RK4 needs 2 plant steps per 1 ms period to be stable there
