@@ -12,6 +12,9 @@ add_library(flexarm_core STATIC
   src/model/amm_model.cpp
   src/model/exact_beam.cpp
   src/model/nonlinear_model.cpp
+  # its fixed-size kernels for 1..10 modes, by ranges of sizes that compile in parallel
+  src/model/nonlinear_kernels_1_7.cpp
+  src/model/nonlinear_kernels_8_10.cpp
   src/sim/rk4.cpp
   src/sim/step_map.cpp
   src/sim/simulate.cpp
