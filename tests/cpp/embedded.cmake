@@ -8,6 +8,7 @@
 add_executable(test_runtime_allocation test_runtime_allocation.cpp)
 target_link_libraries(test_runtime_allocation PRIVATE flexarm::core flexarm::c GTest::gtest_main)
 flexarm_set_warnings(test_runtime_allocation)
+flexarm_test_optimization(test_runtime_allocation)
 gtest_discover_tests(test_runtime_allocation DISCOVERY_TIMEOUT 60)
 
 # A second copy of the runtime library, built -fno-exceptions whatever FLEXARM_RUNTIME_EXCEPTIONS
@@ -22,6 +23,7 @@ if(NOT MSVC)
   target_link_libraries(test_runtime_noexceptions PRIVATE flexarm_runtime_noexceptions
                                                           GTest::gtest_main)
   flexarm_set_warnings(test_runtime_noexceptions)
+  flexarm_test_optimization(test_runtime_noexceptions)
   gtest_discover_tests(test_runtime_noexceptions DISCOVERY_TIMEOUT 60)
 endif()
 
@@ -31,6 +33,7 @@ if(FLEXARM_INSTALL)
   add_executable(example_reference_check example_reference_check.cpp)
   target_link_libraries(example_reference_check PRIVATE flexarm::core)
   flexarm_set_warnings(example_reference_check)
+  flexarm_test_optimization(example_reference_check)
 
   set(_prefix ${CMAKE_BINARY_DIR}/examples-test/prefix)
   add_test(NAME examples.install
