@@ -19,9 +19,6 @@ add_library(flexarm_core STATIC
   src/sim/step_map.cpp
   src/sim/simulate.cpp
   src/sim/fast_path.cpp
-  # its loop on the step kernels of 1..10 modes, by ranges of sizes that compile in parallel
-  src/sim/fast_path_kernels_1_7.cpp
-  src/sim/fast_path_kernels_8_10.cpp
   src/sim/batch.cpp
   src/sim/batch_metrics.cpp
   src/sim/plant.cpp
