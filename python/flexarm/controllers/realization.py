@@ -133,6 +133,24 @@ class LawLoop:
         z = z[np.argsort(-np.abs(z), kind="stable")]
         return SampledLoop(z, float(np.abs(z).max()) if z.size else 0.0)
 
+    def spectral_radius(self, lin: Any, rate_hz: float, computation_delay: int = 0) -> float:
+        """:meth:`sampled`'s spectral radius alone (DFS: by the C++ lifted loop's radius,
+        without the eigenvalues and the delay scan of the full analysis)."""
+        if self.delay is None:
+            return self.sampled(lin, rate_hz, computation_delay).spectral_radius
+        k, d = self.delay
+        loop = _core.delay_loop(lin.A, lin.B[:, 0], self.R[0], k, 0.0, -k)
+        return float(
+            _core.sampled_spectral_radius(
+                loop, d, rate_hz, computation_delay_samples=computation_delay
+            )
+        )
+
+    def key(self) -> str:
+        """The law exactly (its matrices' bytes), for caching what is derived from it."""
+        parts = [a.tobytes().hex() for a in (self.R, self.Ac, self.Bc, self.Cc, self.Dc)]
+        return " ".join([*parts, repr(self.delay), str(self.persistent_unit_root)])
+
     def _sampled_dfs(self, lin: Any, rate_hz: float, computation_delay: int) -> SampledLoop:
         assert self.delay is not None
         k, d = self.delay
