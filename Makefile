@@ -10,6 +10,11 @@ BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 REPORT_ARGS ?=
 
+# The stubs of _core are generated text (make stubs) that make test compares with the module:
+# both generators of that text are pinned, so that a fresh clone gives the same stubs.
+PYBIND11_VERSION := 3.1.0
+STUBGEN_VERSION := 2.5.5
+
 PY := $(VENV)/bin/python
 CMAKE := $(VENV)/bin/cmake
 SOURCES := $(shell find cpp python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
@@ -31,11 +36,14 @@ test-python: $(BUILD)/.installed
 bench: $(BUILD)/.installed
 	$(PY) bench/run.py --build-dir $(BUILD)/cpp
 
-# Regenerate the type stubs of the compiled module after a change to python/bindings/.
+# Regenerate the type stubs of the compiled module (python/flexarm/_core/, a stub package: the
+# module has the submodule limits) after a change to python/bindings/; `make test` checks them
+# against the module (tests/python/test_stubs.py).
 stubs: $(BUILD)/.installed
-	$(PY) -m pip install -q pybind11-stubgen
+	rm -rf $(BUILD)/stubs
 	cd $(BUILD) && $(abspath $(PY)) -m pybind11_stubgen flexarm._core -o stubs
-	cp $(BUILD)/stubs/flexarm/_core.pyi python/flexarm/_core.pyi
+	rm -rf python/flexarm/_core
+	cp -r $(BUILD)/stubs/flexarm/_core python/flexarm/_core
 
 system-packages:
 	@bash .ci/system-packages.sh
@@ -44,8 +52,9 @@ $(VENV)/.deps: pyproject.toml | system-packages
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "numpy>=1.24" "scipy>=1.10" "matplotlib>=3.7" "pytest>=7.4" \
-	  "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.16" ninja "control>=0.10" \
-	  "dask[distributed]>=2024.8" "pyarrow>=15" "playwright>=1.40"
+	  "scikit-build-core>=0.10" "pybind11==$(PYBIND11_VERSION)" "cmake>=3.16" ninja \
+	  "control>=0.10" "dask[distributed]>=2024.8" "pyarrow>=15" "playwright>=1.40" \
+	  "pybind11-stubgen==$(STUBGEN_VERSION)"
 	touch $@
 
 # One CMake build tree, $(BUILD)/cpp, compiles the C++ core once for everything:

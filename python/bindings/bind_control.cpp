@@ -67,14 +67,6 @@ void bind_control(py::module_& m) {
       .def_property_readonly("u_max", &PdSaturatedController::u_max)
       .def_property_readonly("name", &PdSaturatedController::name);
 
-  py::class_<SumController>(m, "SumController",
-                            "u = the sum of its parts' outputs (e.g. PD plus DFS); each part "
-                            "sees the same measurement and reference.")
-      .def(py::init<std::vector<Controller>>(), py::arg("parts"),
-           "parts : list of controllers, at least 2 (copied).")
-      .def_property_readonly("parts", &SumController::parts)
-      .def_property_readonly("name", &SumController::name);
-
   py::class_<PdFeedforwardController>(m, "PdFeedforwardController",
                                       "u = kp (r - theta) + kd (r' - theta') + J r'': PD on the "
                                       "tracking error with the rigid-body torque feed-forward "
@@ -174,6 +166,15 @@ hub_angle_index, hub_rate_index : int
           "and the reference r (rad), r' (rad/s); then the estimate is x^_{k+1|k}.")
       .def_property_readonly("estimate", &LqgController::estimate,
                              "x^_{k+1|k} after step() (x^_{0|-1} after reset()).");
+
+  // last: its signatures name every law of the Controller variant, which are bound by now
+  py::class_<SumController>(m, "SumController",
+                            "u = the sum of its parts' outputs (e.g. PD plus DFS); each part "
+                            "sees the same measurement and reference.")
+      .def(py::init<std::vector<Controller>>(), py::arg("parts"),
+           "parts : list of controllers, at least 2 (copied).")
+      .def_property_readonly("parts", &SumController::parts)
+      .def_property_readonly("name", &SumController::name);
 }
 
 }  // namespace flexarm::python
