@@ -29,9 +29,9 @@ import numpy as np
 from flexarm import _core
 from flexarm import validate as check
 from flexarm.exceptions import InvalidParameterError
+from flexarm.interruptible import call_interruptibly
 from flexarm.plants import as_linearization
 from flexarm.schema import check_number
-from flexarm.simulation import call_interruptibly
 
 _LIMITS = _core.limits
 

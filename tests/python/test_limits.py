@@ -262,7 +262,7 @@ def test_a_call_expected_to_be_short_runs_on_the_calling_thread() -> None:
     import threading
     import time
 
-    from flexarm.simulation import DIRECT_CALL_S, call_interruptibly
+    from flexarm.interruptible import DIRECT_CALL_S, call_interruptibly
 
     main = threading.main_thread()
     assert call_interruptibly("short", threading.current_thread, expected_s=DIRECT_CALL_S) is main
@@ -276,11 +276,11 @@ def test_a_call_expected_to_be_short_runs_on_the_calling_thread() -> None:
 def test_a_long_call_shows_its_progress_and_returns_its_value(monkeypatch, capsys) -> None:
     import time
 
-    from flexarm import simulation
+    from flexarm import interruptible
 
-    monkeypatch.setattr(simulation, "PROGRESS_AFTER_S", 0.01)
-    assert simulation.call_interruptibly("waiting", lambda: time.sleep(1.1) or 42) == 42
+    monkeypatch.setattr(interruptible, "PROGRESS_AFTER_S", 0.01)
+    assert interruptible.call_interruptibly("waiting", lambda: time.sleep(1.1) or 42) == 42
     err = capsys.readouterr().err
     assert "waiting: running for" in err and "waiting, done in" in err and err.endswith("\n")
     with pytest.raises(ZeroDivisionError):
-        simulation.call_interruptibly("failing", lambda: 1 / 0)
+        interruptible.call_interruptibly("failing", lambda: 1 / 0)

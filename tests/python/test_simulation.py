@@ -256,7 +256,7 @@ def test_run_gives_the_bits_of_core_simulate_on_either_thread(monkeypatch, contr
     _core.simulate called directly."""
     import threading
 
-    from flexarm import _core, simulation
+    from flexarm import _core, interruptible
 
     s = load_scenario()
     expected = _core_run(s, controller)
@@ -269,7 +269,7 @@ def test_run_gives_the_bits_of_core_simulate_on_either_thread(monkeypatch, contr
 
     monkeypatch.setattr(_core, "simulate", spy)
     _same_bits(run(s, controller), expected)
-    monkeypatch.setattr(simulation, "DIRECT_CALL_S", -1.0)  # every call "long"
+    monkeypatch.setattr(interruptible, "DIRECT_CALL_S", -1.0)  # every call "long"
     _same_bits(run(s, controller), expected)
     assert threads == [True, False]
 
@@ -277,7 +277,7 @@ def test_run_gives_the_bits_of_core_simulate_on_either_thread(monkeypatch, contr
 def test_run_many_gives_the_bits_of_the_batch_on_either_thread(monkeypatch):
     import threading
 
-    from flexarm import _core, simulation
+    from flexarm import _core, interruptible
     from flexarm.simulation import make_controller, options
 
     s = load_scenario()
@@ -298,7 +298,7 @@ def test_run_many_gives_the_bits_of_the_batch_on_either_thread(monkeypatch):
             assert got[name].states.tobytes() == expected["states"][i].tobytes()
             assert got[name].control.tobytes() == expected["control"][i].tobytes()
             assert got[name].outputs.tobytes() == expected["outputs"][i].tobytes()
-        monkeypatch.setattr(simulation, "DIRECT_CALL_S", -1.0)
+        monkeypatch.setattr(interruptible, "DIRECT_CALL_S", -1.0)
     assert threads == [True, False]
 
 
@@ -309,7 +309,8 @@ def test_long_runs_keep_the_worker_thread_for_ctrl_c(monkeypatch):
     import threading
 
     from flexarm import _core
-    from flexarm.simulation import DIRECT_CALL_S, expected_run_s
+    from flexarm.interruptible import DIRECT_CALL_S
+    from flexarm.simulation import expected_run_s
 
     s = load_scenario()
     assert expected_run_s(s) < DIRECT_CALL_S / 10
