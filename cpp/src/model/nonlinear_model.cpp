@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "flexarm/core/constants.hpp"
 #include "flexarm/core/error.hpp"
 #include "nonlinear_kernels.hpp"
 
@@ -14,7 +15,6 @@ namespace flexarm {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 /// Gauss-Legendre nodes and weights on [-1, 1] by Newton's method on P_n (the classical
 /// recurrence), accurate to rounding for the n used here.

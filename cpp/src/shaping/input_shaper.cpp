@@ -15,12 +15,12 @@
 #include <utility>
 #include <vector>
 
+#include "flexarm/core/constants.hpp"
 #include "flexarm/core/error.hpp"
 
 namespace flexarm {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 using Complex = std::complex<double>;
 using detail::format_number;
 

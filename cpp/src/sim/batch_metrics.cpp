@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "flexarm/core/constants.hpp"
 #include "flexarm/core/error.hpp"
 
 namespace flexarm {
@@ -17,7 +18,6 @@ namespace flexarm {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 
 /// Runs per simulate_batch() call of a worker: enough to amortise the call, few enough that
 /// a worker's trajectories stay small and the cores share the work evenly.
