@@ -25,6 +25,9 @@ refused with the same message before Python or C++ allocates anything.
   l.attr("MAX_ROOTS") = limits::kMaxRoots;
   l.attr("MAX_DELAY_SAMPLES") = limits::kMaxDelaySamples;
   l.attr("MAX_DELAY_SCAN") = limits::kMaxDelayScan;
+  l.attr("MAX_SHAPER_SAMPLES") = limits::kMaxShaperSamples;
+  l.attr("MAX_SHAPER_IMPULSES") = limits::kMaxShaperImpulses;
+  l.attr("MAX_DELAY_LINE") = limits::kMaxDelayLine;
   l.def("trajectory_bytes", &limits::trajectory_bytes, py::arg("samples"), py::arg("n_states"),
         "Bytes of one run's trajectory: samples x (n_states + 6) doubles.");
   l.def("format_bytes", &limits::format_bytes, py::arg("bytes"), "'44.7 GiB', '3.2 MiB'.");

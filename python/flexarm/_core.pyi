@@ -1884,6 +1884,9 @@ class _Limits:
     MAX_ROOTS: int
     MAX_DELAY_SAMPLES: int
     MAX_DELAY_SCAN: int
+    MAX_SHAPER_SAMPLES: float
+    MAX_SHAPER_IMPULSES: float
+    MAX_DELAY_LINE: int
     @staticmethod
     def trajectory_bytes(samples: typing.SupportsFloat | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex) -> float:
         """

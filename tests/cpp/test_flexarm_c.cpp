@@ -58,7 +58,12 @@ TEST(CInterface, BadInputGivesACodeAndAMessageAndNoHandle) {
   flexarm_dfs* dfs = nullptr;
   EXPECT_EQ(flexarm_dfs_create(55.0, 0, &dfs), FLEXARM_ERROR_OUT_OF_RANGE);
   EXPECT_EQ(dfs, nullptr);
-  EXPECT_EQ(last_message(), "delay (samples) must be an integer >= 1, got 0");
+  EXPECT_EQ(last_message(),
+            "delay (samples) must be an integer in [1, 1000000] (the limit of a delay line of "
+            "dynamic capacity: 8 MB; docs/limits.md), got 0");
+  // the limits of docs/limits.md, before anything is allocated (INT_MAX: a 16 GiB line)
+  EXPECT_EQ(flexarm_dfs_create(55.0, 2147483647, &dfs), FLEXARM_ERROR_OUT_OF_RANGE);
+  EXPECT_EQ(dfs, nullptr);
   EXPECT_EQ(flexarm_dfs_create(0.0, 5, &dfs), FLEXARM_ERROR_OUT_OF_RANGE);
   EXPECT_EQ(flexarm_dfs_create(NAN, 5, &dfs), FLEXARM_ERROR_NOT_FINITE);
   EXPECT_EQ(last_message(), "dfs.k must be finite and non-zero, got nan");
@@ -151,6 +156,11 @@ TEST(CInterface, PlantStepMatchesRk4) {
             FLEXARM_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(flexarm_plant_create_rk4(A.data(), b.data(), 6, 1e-3, 0, &plant),
             FLEXARM_ERROR_INVALID_ARGUMENT);
+  // the Python limit of 1e5 substeps, before the substeps matrix products
+  EXPECT_EQ(flexarm_plant_create_rk4(A.data(), b.data(), 6, 1e-3, 2147483647, &plant),
+            FLEXARM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(flexarm_last_error_message()).find("the limit is 100000"),
+            std::string::npos);
   EXPECT_EQ(flexarm_plant_create(map.P.data(), nullptr, 6, &plant), FLEXARM_ERROR_NULL_POINTER);
   EXPECT_EQ(flexarm_plant_create(map.P.data(), map.G.data(), 0, &plant),
             FLEXARM_ERROR_SIZE_MISMATCH);

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <complex>
+#include <string>
 
 #include "flexarm/core/error.hpp"
 #include "flexarm/shaping/input_shaper.hpp"
@@ -239,6 +240,28 @@ TEST(InputShaper, BadInputIsRefused) {
   // the EI equations have no solution branch from the undamped one at high damping
   EXPECT_THROW(flexarm::design_shaper(ShaperKind::Ei, 13.3, 0.9), flexarm::NumericalError);
   EXPECT_THROW(flexarm::design_shaper(ShaperKind::TwoHumpEi, 13.3, 0.6), flexarm::NumericalError);
+  // sizes (docs/limits.md), refused before anything is allocated: a digital shaper of a mode
+  // at 1e-300 Hz (or at 1e300 Hz sampling) would span 1e299 samples, one at 1e-4 Hz 5e6
+  const flexarm::Shaper slow = flexarm::design_shaper(ShaperKind::Zv, 1e-300, 0.0);
+  EXPECT_THROW(flexarm::digitize(slow, 1e-3), InvalidArgument);
+  EXPECT_THROW(flexarm::digitize(zv, 1e-300), InvalidArgument);
+  EXPECT_THROW(flexarm::digitize(flexarm::design_shaper(ShaperKind::Zv, 1e-4, 0.0), 1e-3),
+               InvalidArgument);
+  const flexarm::DigitalShaper long_zv =
+      flexarm::digitize(flexarm::design_shaper(ShaperKind::Zv, 1e-3, 0.0), 1e-3);
+  EXPECT_NEAR(static_cast<double>(long_zv.weights.size()), 500001.0, 1.0);  // 500 s: allowed
+  // a ZVDD shaper of 7 modes would convolve to 4^7 impulses; 6 modes are allowed
+  const Eigen::VectorXd seven = Eigen::VectorXd::LinSpaced(7, 10.0, 70.0);
+  try {
+    flexarm::design_shaper(ShaperKind::Zvdd, seven, Eigen::VectorXd::Zero(7));
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("7 modes convolves to 16384 impulses"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(
+      flexarm::design_shaper(ShaperKind::Zvdd, seven.head(6), Eigen::VectorXd::Zero(6)));
   // an EI shaper for Vtol = 0.1 has V = 0.1 at its design: no band at 0.05
   const flexarm::Shaper ei = flexarm::design_shaper(ShaperKind::Ei, 13.3, 0.01, 0.1);
   try {

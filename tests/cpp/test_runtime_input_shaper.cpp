@@ -116,6 +116,11 @@ TEST(RuntimeInputShaper, CInterfaceDesignsAndRunsTheShaper) {
   EXPECT_NE(std::string(flexarm_last_error_message()).find("zvd"), std::string::npos);
   EXPECT_EQ(flexarm_shaper_design("zv", -1.0, 0.02, 0.05, 1e-3, weights, 256, &n),
             FLEXARM_ERROR_INVALID_ARGUMENT);
+  // 1e-9 Hz would span 5e11 samples (4 TB of weights): refused before it is allocated
+  EXPECT_EQ(flexarm_shaper_design("zv", 1e-9, 0.02, 0.05, 1e-3, weights, 256, &n),
+            FLEXARM_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(flexarm_last_error_message()).find("the limit is 1000000 samples"),
+            std::string::npos);
   const double half[] = {0.5, 0.4};
   flexarm_shaper* none = nullptr;
   EXPECT_EQ(flexarm_shaper_create(half, 2, &none), FLEXARM_ERROR_OUT_OF_RANGE);

@@ -59,14 +59,7 @@ void check_run_size(double duration_s, double rate_hz, double substeps, int n_st
            number(kMaxSamples) + " samples (" + number(kMaxSamples / rate_hz) + " s at " +
                number(rate_hz) + " Hz)");
   }
-  if (!(substeps >= 1.0 && substeps <= kMaxSubsteps && std::floor(substeps) == substeps)) {
-    if (substeps < 1.0 || std::floor(substeps) != substeps) {
-      throw InvalidArgument("substeps must be an integer >= 1, got " + number(substeps));
-    }
-    refuse("substeps = " + number(substeps) + " RK4 steps per period would need " +
-               number(substeps) + " matrix products to build the step map",
-           number(kMaxSubsteps));
-  }
+  check_substeps(substeps);
   if (!(samples * substeps <= kMaxRk4Steps)) {
     refuse("duration_s * rate_hz * substeps = " + number(samples * substeps) + " RK4 steps",
            number(kMaxRk4Steps) + " steps");
@@ -75,6 +68,36 @@ void check_run_size(double duration_s, double rate_hz, double substeps, int n_st
     refuse("duration_s * rate_hz = " + number(samples) + " samples of " + std::to_string(n_states) +
                " states" + memory(),
            format_bytes(kMaxTrajectoryBytes));
+  }
+}
+
+void check_substeps(double substeps) {
+  if (!(substeps >= 1.0 && substeps <= kMaxSubsteps && std::floor(substeps) == substeps)) {
+    if (!(substeps >= 1.0) || std::floor(substeps) != substeps) {
+      throw InvalidArgument("substeps must be an integer >= 1, got " + number(substeps));
+    }
+    refuse("substeps = " + number(substeps) + " RK4 steps per period would need " +
+               number(substeps) + " matrix products to build the step map",
+           number(kMaxSubsteps));
+  }
+}
+
+void check_shaper_samples(double samples, double duration_s, double sample_period) {
+  if (!(samples <= kMaxShaperSamples)) {
+    refuse("the digital shaper spans " + detail::format_number(duration_s) + " s = " +
+               number(std::ceil(samples)) + " samples at " +
+               detail::format_number(1.0 / sample_period) + " Hz and would need " +
+               format_bytes(samples * 8.0) + " for its weights",
+           number(kMaxShaperSamples) + " samples");
+  }
+}
+
+void check_shaper_impulses(double impulses, int modes, const char* kind) {
+  if (!(impulses <= kMaxShaperImpulses)) {
+    refuse(std::string("a ") + kind + " shaper of " + std::to_string(modes) +
+               " modes convolves to " + number(impulses) + " impulses",
+           number(kMaxShaperImpulses) + " impulses; shape fewer modes or use a kind with " +
+               "fewer impulses (zv)");
   }
 }
 
@@ -99,8 +122,10 @@ std::string eigenproblem(double unknowns) {
 }  // namespace
 
 void check_nodes(double nodes) {
-  if (!(std::isfinite(nodes) && std::floor(nodes) == nodes && nodes >= 0.0)) {
-    throw InvalidArgument("nodes must be an integer >= 0 (0: automatic), got " + number(nodes));
+  if (!(std::isfinite(nodes) && std::floor(nodes) == nodes && nodes >= 0.0 && nodes != 1.0)) {
+    // one node collocates nothing of the delay (the automatic choice is at least 20)
+    throw InvalidArgument("nodes must be 0 (automatic) or an integer >= 2, got " +
+                          number(nodes));
   }
   if (nodes > kMaxNodes) {
     refuse("nodes = " + number(nodes) + " Chebyshev nodes would need " + eigenproblem(nodes) +

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "flexarm/core/error.hpp"
+#include "flexarm/core/limits.hpp"
 
 namespace flexarm {
 namespace {
@@ -54,6 +55,7 @@ Phasor phasor(const Eigen::Ref<const Eigen::VectorXd>& A,
   const double tn = t(t.size() - 1);
   Phasor p{};
   for (Eigen::Index i = 0; i < A.size(); ++i) {
+    if (A(i) == 0.0) continue;  // a digital shaper is mostly zero weights
     const Complex term = A(i) * std::exp(Complex(-zeta * w * (tn - t(i)), w * root * t(i)));
     p.value += term;
     p.derivative += term * Complex(-zeta * (tn - t(i)), root * t(i));
@@ -246,6 +248,22 @@ Unit design_unit(ShaperKind kind, double zeta, double vtol) {
   throw InvalidArgument("unknown shaper kind " + std::to_string(static_cast<int>(kind)));
 }
 
+// Impulses of design_unit(kind, ...).
+int design_unit_size(ShaperKind kind) {
+  switch (kind) {
+    case ShaperKind::Zv:
+      return 2;
+    case ShaperKind::Zvd:
+    case ShaperKind::Ei:
+    case ShaperKind::UmZv:
+      return 3;
+    case ShaperKind::Zvdd:
+    case ShaperKind::TwoHumpEi:
+      return 4;
+  }
+  return 4;
+}
+
 void check_unit(const Unit& u, ShaperKind kind, double zeta) {
   bool ok = u.A.allFinite() && u.t.allFinite();
   for (Eigen::Index i = 1; i < u.t.size(); ++i) ok = ok && u.t(i) > u.t(i - 1);
@@ -374,6 +392,11 @@ Shaper design_shaper(ShaperKind kind, const Eigen::Ref<const Eigen::VectorXd>& f
     check_mode(frequencies_hz(j), damping_ratios(j),
                several ? "mode " + std::to_string(j + 1) + ": " : std::string());
   }
+  // the convolution of the modes' shapers has up to k^n impulses: refused before it is made
+  const double impulses = std::pow(static_cast<double>(design_unit_size(kind)),
+                                   static_cast<double>(frequencies_hz.size()));
+  limits::check_shaper_impulses(impulses, static_cast<int>(frequencies_hz.size()),
+                                shaper_kind_name(kind));
   Shaper s;
   s.kind = kind;
   s.frequencies_hz = frequencies_hz;
@@ -454,17 +477,33 @@ Eigen::VectorXd DigitalShaper::times() const {
 
 DigitalShaper digitize(const Shaper& shaper, double sample_period) {
   detail::require_positive("digital shaper: sample period (s)", sample_period);
+  // The length, the sum of the factors' spans (each ceil(t_n / T) + 2 samples at most), is
+  // checked before anything is allocated: a design frequency of 1e-300 Hz spans 1e299 s.
+  std::vector<Unit> units;
+  double span_s = 0.0, samples = 1.0;
+  for (Eigen::Index j = 0; j < shaper.frequencies_hz.size(); ++j) {
+    const double f = shaper.frequencies_hz(j), zeta = shaper.damping_ratios(j);
+    units.push_back(design_unit(shaper.kind, zeta, shaper.vtol));
+    units.back().t /= 2 * kPi * f;
+    const double t_n = units.back().t(units.back().t.size() - 1);
+    span_s += t_n;
+    samples += std::ceil(t_n / sample_period) + 1.0;
+  }
+  limits::check_shaper_samples(samples, span_s, sample_period);
   DigitalShaper total;
   total.weights = Eigen::VectorXd::Ones(1);
   total.sample_period = sample_period;
-  for (Eigen::Index j = 0; j < shaper.frequencies_hz.size(); ++j) {
-    const double f = shaper.frequencies_hz(j), zeta = shaper.damping_ratios(j);
-    const Unit u = design_unit(shaper.kind, zeta, shaper.vtol);
-    const DigitalShaper factor = digitize_single(u.A, u.t / (2 * kPi * f), f, zeta, sample_period);
+  for (std::size_t j = 0; j < units.size(); ++j) {
+    const auto m = static_cast<Eigen::Index>(j);
+    const double f = shaper.frequencies_hz(m), zeta = shaper.damping_ratios(m);
+    const DigitalShaper factor = digitize_single(units[j].A, units[j].t, f, zeta, sample_period);
     Eigen::VectorXd product =
         Eigen::VectorXd::Zero(total.weights.size() + factor.weights.size() - 1);
-    for (Eigen::Index a = 0; a < total.weights.size(); ++a)
-      product.segment(a, factor.weights.size()) += total.weights(a) * factor.weights;
+    // a factor has at most two non-zero weights per impulse: visit only those
+    for (Eigen::Index b = 0; b < factor.weights.size(); ++b) {
+      if (factor.weights(b) == 0.0) continue;
+      product.segment(b, total.weights.size()) += factor.weights(b) * total.weights;
+    }
     total.weights = std::move(product);
   }
   return total;

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "flexarm/core/error.hpp"
+#include "flexarm/core/limits.hpp"
 
 namespace flexarm {
 
@@ -17,7 +18,7 @@ StepMap rk4_step_map(const Eigen::Ref<const Eigen::MatrixXd>& A,
     throw InvalidArgument("rk4_step_map needs finite A and b");
   }
   detail::require_positive("RK4 step h (s)", h);
-  detail::require(substeps >= 1, "substeps", "an integer >= 1", substeps);
+  limits::check_substeps(substeps);  // before the substeps matrix products
 
   const auto n = A.rows();
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);

@@ -7,6 +7,9 @@
 ///
 /// Sizes are passed as double so that an absurd request (duration 1e300 s) is reported as
 /// such instead of overflowing an integer first.
+///
+/// The constants are header-only, so the runtime (flexarm::runtime, which links no core
+/// library) reads kMaxDelayLine from here too.
 
 #include <cstdint>
 #include <string>
@@ -49,6 +52,33 @@ inline constexpr int kMaxDelaySamples = 500;
 /// 20 s; the former 1000: most of an hour). A scan that reaches it reports a lower bound.
 inline constexpr int kMaxDelayScan = 100;
 
+/// Samples spanned by a digital input shaper (its length L = duration / T + 1): 1e6 samples,
+/// 1000 s at 1 kHz (the paper's 2-mode ZV shaper spans 0.2 s). The design allocates L weights,
+/// the loop's shaper 3 L words; a first mode slow enough to need more is no flexible arm.
+inline constexpr double kMaxShaperSamples = 1e6;
+/// Impulses of a multi-mode shaper before coincident ones merge: the product of the modes'
+/// impulse counts (the convolution of Eq. (S8) grows as k^n: 4^8 = 65536 for a ZVDD shaper of
+/// 8 modes). 1e4: 6 modes of ZVDD or two-hump EI, 8 of ZVD, EI or UM-ZV, 13 of ZV.
+inline constexpr double kMaxShaperImpulses = 1e4;
+/// Delay of a delay line of Dynamic capacity (runtime/delay_line.hpp; the DFS controller of
+/// the loop, the C API's flexarm_dfs_create): 1e6 samples, 8 MB, 1000 s at 1 kHz; the
+/// paper's delay is 5 samples.
+inline constexpr int kMaxDelayLine = 1000000;
+
+/// Checks the RK4 steps per control period of a step map (rk4_step_map, a run).
+/// @throws InvalidArgument for a value that is not an integer >= 1, or above kMaxSubsteps,
+///   giving the matrix products it would need.
+void check_substeps(double substeps);
+
+/// Checks the length of a digital shaper, `samples` = its duration / T + 1 (any value, also
+/// inf or NaN), at sample period T (s), before it is allocated.
+/// @throws InvalidArgument giving the duration, the memory and the limit kMaxShaperSamples.
+void check_shaper_samples(double samples, double duration_s, double sample_period);
+
+/// Checks the impulses of a multi-mode shaper, the product of its modes' impulse counts.
+/// @throws InvalidArgument naming the modes, the kind and the limit kMaxShaperImpulses.
+void check_shaper_impulses(double impulses, int modes, const char* kind);
+
 /// Bytes of one run's trajectory as simulate() returns it: samples x (n_states + 6) doubles
 /// (time, states, control, the four outputs).
 double trajectory_bytes(double samples, int n_states) noexcept;
@@ -71,7 +101,7 @@ void check_run_size(double duration_s, double rate_hz, double substeps, int n_st
 /// "name = value is too large (what); the limit is hi".
 void check_count(const char* name, double value, double lo, double hi, const char* what);
 
-/// Checks Chebyshev collocation nodes (0: automatic) against kMaxNodes.
+/// Checks Chebyshev collocation nodes (0: automatic; else >= 2) against kMaxNodes.
 /// @throws InvalidArgument giving the eigenproblem it would need.
 void check_nodes(double nodes);
 

@@ -9,6 +9,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "flexarm/core/limits.hpp"
 #include "flexarm/runtime/error.hpp"
 
 namespace flexarm::runtime {
@@ -22,12 +23,17 @@ class DelayLine {
   static_assert(Capacity == Dynamic || Capacity >= 1, "DelayLine capacity must be >= 1 or Dynamic");
 
  public:
-  /// Checks a delay without side effects: OutOfRange unless 1 <= delay_samples <= Capacity.
+  /// Checks a delay without side effects: OutOfRange unless 1 <= delay_samples <= Capacity
+  /// (Dynamic: limits::kMaxDelayLine, checked before the line is allocated).
   static Status check(int delay_samples) noexcept {
     if constexpr (Capacity == Dynamic) {
-      if (delay_samples < 1) {
-        return detail::make_status(
-            Error::OutOfRange, "delay (samples) must be an integer >= 1, got %d", delay_samples);
+      if (delay_samples < 1 || delay_samples > limits::kMaxDelayLine) {
+        return detail::make_status(Error::OutOfRange,
+                                   "delay (samples) must be an integer in [1, %d] (the limit "
+                                   "of a delay line of dynamic capacity: %d MB; docs/limits.md), "
+                                   "got %d",
+                                   limits::kMaxDelayLine, limits::kMaxDelayLine / 125000,
+                                   delay_samples);
       }
     } else {
       if (delay_samples < 1 || delay_samples > Capacity) {
