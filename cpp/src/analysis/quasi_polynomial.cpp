@@ -190,6 +190,15 @@ QuasiPolynomial coefficients(const PreparedLoop& p) {
   // h^T adj(sI - A_P) b is h^T b.
   out.P(0) = 1.0;
   out.Q(0) = p.h.dot(p.b);
+  if (!out.P.allFinite() || !out.Q.allFinite()) {
+    // e.g. 50 modes: the coefficients span more than the doubles' range (rho^j for j up to
+    // n = 102); every result built on them (crossings, root speeds) would be NaN
+    throw NumericalError(
+        "the characteristic quasi-polynomial of this " + std::to_string(n) +
+        "-state loop has coefficients beyond the range of doubles (scale " +
+        format_number(rho) + " to the power " + std::to_string(n) +
+        "): its crossing analysis cannot be computed; analyse fewer modes");
+  }
   return out;
 }
 
