@@ -22,10 +22,17 @@ constexpr const char* kStatusNames[] = {"ok", "invalid", "numerical", "other", "
 
 /// psd_bins as the C++ batch reads them: a 2-D array of integers (not floats: a bin is an
 /// index), each -1 or a bin; the range against the segment is checked in C++.
-Eigen::MatrixXi as_bins(const py::object& value) {
+Eigen::MatrixXi as_bins(const py::object& value, long long segment) {
   const py::array array = py::array::ensure(value);
   if (!array || array.ndim() != 2 || (array.dtype().kind() != 'i' && array.dtype().kind() != 'u')) {
     throw InvalidArgument("psd_bins must be a 2-D array of integers (one row per batch item)");
+  }
+  if (array.shape(1) > std::max<long long>(segment, 0) / 2 + 1) {  // before it is copied
+    detail::require(false, "psd_bins columns",
+                    ("at most the psd_segment / 2 + 1 = " +
+                     std::to_string(std::max<long long>(segment, 0) / 2 + 1) + " bins of a segment")
+                        .c_str(),
+                    static_cast<double>(array.shape(1)));
   }
   const auto wide = array.cast<py::array_t<long long, py::array::c_style | py::array::forcecast>>();
   Eigen::MatrixXi bins(wide.shape(0), wide.shape(1));
@@ -65,7 +72,8 @@ void bind_batch_metrics(py::module_& m) {
         Eigen::MatrixXd density;
         if (!psd_bins.is_none()) {
           spectral = SpectralBins{static_cast<Eigen::Index>(psd_segment),
-                                  static_cast<Eigen::Index>(psd_overlap), as_bins(psd_bins)};
+                                  static_cast<Eigen::Index>(psd_overlap),
+                                  as_bins(psd_bins, psd_segment)};
         } else if (psd_segment != 0 || psd_overlap != 0) {
           throw InvalidArgument("psd_segment and psd_overlap need psd_bins");
         }

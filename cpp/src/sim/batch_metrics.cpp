@@ -250,6 +250,13 @@ std::vector<RunMetrics> simulate_batch_metrics(
     detail::require(spectral->overlap >= 0 && spectral->overlap < spectral->segment, "psd_overlap",
                     "in [0, psd_segment)", static_cast<double>(spectral->overlap));
     const auto top = static_cast<int>(spectral->segment / 2);
+    if (spectral->bins.cols() > top + 1) {  // before the (rows x cols) density is allocated
+      detail::require(false, "psd_bins columns",
+                      ("at most the psd_segment / 2 + 1 = " + std::to_string(top + 1) +
+                       " bins of a segment")
+                          .c_str(),
+                      static_cast<double>(spectral->bins.cols()));
+    }
     for (Eigen::Index r = 0; r < spectral->bins.rows(); ++r) {
       for (Eigen::Index c = 0; c < spectral->bins.cols(); ++c) {
         const int k = spectral->bins(r, c);
