@@ -112,7 +112,12 @@ class ModelTable:
 class InitialStateTable:
     """``[initial_state]``: x0 as written and how to read it."""
 
-    values: tuple[float, ...] = param((0.0, 0.0, 1e-3, 0.0, 1e-5, 0.0), "x0, SI units")
+    values: tuple[float, ...] = param(
+        (0.0, 0.0, 1e-3, 0.0, 1e-5, 0.0),
+        "x0, SI units (each entry in [-1e6, 1e6]: rad, m, rad/s, m/s)",
+        lo=-1e6,
+        hi=1e6,
+    )
     order: str = param("block", "block | printed | pairs", choices=INITIAL_STATE_ORDERS)
 
 
@@ -314,11 +319,47 @@ def copy_tree(data: Mapping[str, Any], depth: int = 0) -> dict[str, Any]:
 
 
 def dotted_to_nested(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Dotted-key overrides (``{"model.n_modes": 4}``, as ``--set`` and
+    :meth:`Scenario.with_overrides` take them) as a nested tree. The one reader of such keys:
+    a key given together with one of its sub-keys (``model.n_modes`` and ``model.n_modes.x``,
+    or ``model`` and ``model.n_modes``), a key that is not a string and an empty part are
+    refused here, before any value is read.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the keys.
+    """
+    if not isinstance(overrides, Mapping):
+        raise ScenarioError(
+            "overrides must be a mapping of dotted keys to values, e.g. "
+            f"{{'model.n_modes': 4}}; got {short_repr(overrides)}"
+        )
     nested: dict[str, Any] = {}
+    given: dict[tuple[str, ...], str] = {}  # the path of each leaf, and its dotted key
     for dotted, value in overrides.items():
+        if not isinstance(dotted, str):
+            raise ScenarioError(f"override keys must be dotted strings, got {short_repr(dotted)}")
+        path = tuple(dotted.split("."))
+        if not all(path):
+            raise ScenarioError(f"override key {dotted!r} has an empty part")
+        given[path] = dotted
+    for path in sorted(given):  # a key sorts before its sub-keys
         node = nested
-        *parents, leaf = dotted.split(".")
-        for part in parents:
-            node = node.setdefault(part, {})
-        node[leaf] = value
+        for depth, part in enumerate(path[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict) or path[: depth + 1] in given:
+                raise ScenarioError(
+                    f"overrides give both '{given[path[: depth + 1]]}' and its sub-key "
+                    f"'{given[path]}'; give one of them"
+                )
+            node = child
+        node[path[-1]] = _value_of(overrides, given[path])
     return nested
+
+
+def _value_of(overrides: Mapping[str, Any], key: str) -> Any:
+    """An override's value, copied if it is a table (the caller's own dict is never changed
+    by a merge)."""
+    value = overrides[key]
+    return copy_tree(value) if isinstance(value, Mapping) else value

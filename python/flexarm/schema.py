@@ -134,7 +134,7 @@ def check_number(
     too_high = hi is not None and (value >= hi if hi_open else value > hi)
     if too_low or too_high:
         kind = "an integer" if integer else "finite"
-        raise error(f"{key} must be {_must_be(kind, *limits)}, got {value}")
+        raise error(f"{key} must be {_must_be(kind, *limits)}, got {short_repr(value)}")
     if nonzero and value == 0:
         raise error(f"{key} must be non-zero, got {value}")
     return value
@@ -237,6 +237,10 @@ def _read_value(key: str, spec: _Field, value: Any, error: type[Exception]) -> A
     values = tuple(float(v) for v in value)
     if not all(math.isfinite(v) for v in values):
         raise error(f"{key} must be finite, got {short_repr(list(values))}")
+    limits = spec.limits
+    if limits["lo"] is not None or limits["hi"] is not None or limits["nonzero"]:
+        for i, v in enumerate(values):  # each entry within the field's limits
+            check_number(f"{key}[{i}]", v, error=error, **limits)
     return values
 
 

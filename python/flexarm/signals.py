@@ -60,6 +60,10 @@ _PROFILE_KEYS = {
 }
 
 
+#: The largest noise seed: the C++ core's seed is an unsigned 64-bit integer.
+NOISE_SEED_MAX = 2**64 - 1
+
+
 @dataclass(frozen=True)
 class ReferenceTable:
     """``[reference]``: the hub-angle reference r(t), a rest-to-rest move from 0 to ``angle``."""
@@ -83,7 +87,9 @@ class ReferenceTable:
         hi=1e6,
     )
     shaper: str = param("none", "input shaper run in the loop on r, r', r''", choices=SHAPERS)
-    shaper_modes: int = param(1, "modes the shaper is designed on, from the first", lo=1)
+    shaper_modes: int = param(
+        1, "modes the shaper is designed on, from the first", lo=1, hi=_core.limits.MAX_MODES
+    )
     shaper_vtol: float = param(
         0.05, "tolerable vibration of the EI kinds, in (0, 1)", lo=0.0, lo_open=True, hi=1.0
     )
@@ -113,7 +119,7 @@ class NoiseTable:
     """``[noise]``: Gaussian measurement noise, one standard deviation per sensor, in its
     unit; counter-based, so a run's noise depends on (seed, sample, sensor) alone."""
 
-    seed: int = param(0, "noise seed", lo=0)
+    seed: int = param(0, "noise seed (an unsigned 64-bit integer)", lo=0, hi=NOISE_SEED_MAX)
     hub_angle: float = param(0.0, "rad", lo=0.0, hi=1e3)
     hub_rate: float = param(0.0, "rad/s", lo=0.0, hi=1e6)
     tip_deflection: float = param(0.0, "m", lo=0.0, hi=1e3)

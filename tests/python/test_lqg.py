@@ -247,8 +247,10 @@ def test_table_defaults_floors_and_bad_input():
         ({"controllers.lqg.sensors": []}, "non-empty"),
         ({"controllers.lqg.sensors": ["encoder"]}, "entries must be among hub_angle"),
         ({"controllers.lqg.noise_std": [1e-3]}, "one entry per sensor"),
-        ({"controllers.lqg.noise_std": [1e-3, -1.0]}, ">= 0"),
-        ({"controllers.lqg.torque_noise": 0.0}, "torque_noise must be finite and > 0"),
+        ({"controllers.lqg.noise_std": [1e-3, -1.0]}, r"noise_std\[1\] must be finite and in"),
+        ({"controllers.lqg.noise_std": [1e300, 1e300]}, r"noise_std\[0\] .*09\], got 1e\+300"),
+        ({"controllers.lqg.torque_noise": 0.0}, r"torque_noise must be finite and in \(0, "),
+        ({"controllers.lqg.torque_noise": 1e300}, r"torque_noise .*1e\+06\], got 1e\+300"),
         ({"controllers.lqg.form": "smoother"}, "form must be one of"),
         ({"controllers.lqr.design": "hybrid"}, "design must be one of"),
     ):

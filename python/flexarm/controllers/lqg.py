@@ -28,7 +28,7 @@ from flexarm.controllers import Controller
 from flexarm.estimation import dlqe
 from flexarm.exceptions import InvalidParameterError, NotDetectableError, ScenarioError
 from flexarm.lqr import dlqr, paper_weights
-from flexarm.schema import param
+from flexarm.schema import check_number, param
 
 if TYPE_CHECKING:
     from flexarm.config import Scenario
@@ -49,6 +49,12 @@ NOISE_FLOOR = {
 }
 
 
+#: Bounds of the design noise levels (their squares are the covariances): the largest noise
+#: level the [noise] table allows (tip acceleration, m/s^2), and the disturbance torque's.
+NOISE_STD_MAX = 1e9
+TORQUE_NOISE_MAX = 1e6
+
+
 @dataclass(frozen=True)
 class LqgParams:
     """``[controllers.lqg]``: the sensors, the noise the filter is designed for, the weights."""
@@ -66,13 +72,17 @@ class LqgParams:
     noise_std: tuple[float, ...] = param(
         (),
         "design noise std per sensor in its unit, in the order of sensors (empty: the [noise] "
-        "table's; a 0 takes the sensor's NOISE_FLOOR)",
+        "table's; a 0 takes the sensor's NOISE_FLOOR); each in [0, 1e9], the largest bound "
+        "of the [noise] table",
+        lo=0.0,
+        hi=NOISE_STD_MAX,
     )
     torque_noise: float = param(
         1e-3,
         "process noise: std of a white hub-torque disturbance held over each period, N m",
         lo=0.0,
         lo_open=True,
+        hi=TORQUE_NOISE_MAX,
     )
     q_positions: float = param(10.0, "LQR weight on theta, q_1..q_n (per sample)", lo=0.0)
     q_velocities: float = param(0.0, "LQR weight on theta', q_1'..q_n' (per sample)", lo=0.0)
@@ -210,10 +220,11 @@ def design_lqg(
             f"noise_std must be {len(sensors)} finite numbers > 0 (one per sensor), got "
             f"{std.tolist()}"
         )
-    if not (math.isfinite(torque_noise) and torque_noise > 0):
-        raise InvalidParameterError(
-            f"torque_noise must be finite and > 0 (N m), got {torque_noise}"
-        )
+    for i, v in enumerate(std):  # the bounds of the scenario table: squared below
+        check_number(f"noise_std[{i}]", v, lo=0.0, lo_open=True, hi=NOISE_STD_MAX)
+    torque_noise = check_number(
+        "torque_noise (N m)", torque_noise, lo=0.0, lo_open=True, hi=TORQUE_NOISE_MAX
+    )
     if form not in ("current", "predictor"):
         raise InvalidParameterError(f"form must be 'current' or 'predictor', got {form!r}")
 
