@@ -45,6 +45,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _end_progress_line() -> None:
+    """A progress bar cut short (an error, Ctrl-C) gets its newline before the message."""
+    common = sys.modules.get("flexarm.cli.common")  # only if a command has loaded it
+    if common is not None:
+        with contextlib.suppress(OSError, ValueError):
+            common.end_progress_line()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (2 for input the user can fix, 130 after
     Ctrl-C). Every error is one line on stderr."""
@@ -58,9 +66,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no flush error at exit
         return EXIT_BROKEN_PIPE
     except (FlexarmError, ValueError, OSError) as err:
+        _end_progress_line()
         print(f"{command}: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
+    except MemoryError as err:  # the one place a MemoryError (also C++'s bad_alloc) is told
+        _end_progress_line()
+        what = " ".join(str(err).split())
+        print(
+            f"{command}: error: out of memory{f' ({what})' if what else ''}: this computation "
+            "needs more memory than the process may use; shorten or split it (docs/limits.md)",
+            file=sys.stderr,
+        )
+        return 2
     except KeyboardInterrupt:
+        _end_progress_line()
         print(f"{command}: interrupted", file=sys.stderr)
         if is_command_line() and threading.active_count() > 1:
             # a C++ call abandoned in a worker thread (simulation.call_interruptibly) must not

@@ -14,8 +14,11 @@ from flexarm.io import to_jsonable
 
 __all__ = [
     "add_scenario_arguments",
+    "add_set_argument",
     "emit_json",
+    "end_progress_line",
     "override_argument",
+    "overrides_from_args",
     "path_argument",
     "progress",
     "scenario_from_args",
@@ -42,6 +45,12 @@ def add_scenario_arguments(parser: argparse.ArgumentParser, *, modes: bool = Tru
         parser.add_argument(
             "--modes", type=int, metavar="N", help="number of assumed modes (model.n_modes)"
         )
+    add_set_argument(parser)
+
+
+def add_set_argument(parser: argparse.ArgumentParser) -> None:
+    """--set KEY=VALUE (repeatable): the overrides, in ``args.overrides`` as (key, value)
+    pairs (:func:`overrides_from_args` gives them as a mapping)."""
     parser.add_argument(
         "--set",
         dest="overrides",
@@ -52,6 +61,11 @@ def add_scenario_arguments(parser: argparse.ArgumentParser, *, modes: bool = Tru
         help="override one scenario key, e.g. --set beam.payload_mass=0.05 (a TOML value; "
         "a bare word is a string); repeatable, applied after --scenario",
     )
+
+
+def overrides_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The --set overrides as a mapping of dotted keys (a key given twice: the last one)."""
+    return dict(getattr(args, "overrides", None) or [])
 
 
 def override_argument(text: str) -> tuple[str, Any]:
@@ -65,6 +79,11 @@ def override_argument(text: str) -> tuple[str, Any]:
         return key, tomllib.loads(f"v = {value}")["v"]
     except tomllib.TOMLDecodeError:
         return key, value
+    except RecursionError:  # tomllib reads nested arrays and inline tables recursively
+        raise argparse.ArgumentTypeError(
+            f"the value of {key} nests arrays or inline tables too deeply to read; a "
+            "scenario value is a number, a string or a list of them"
+        ) from None
 
 
 def scenario_from_args(args: argparse.Namespace, **overrides: Any) -> Scenario:
@@ -72,7 +91,7 @@ def scenario_from_args(args: argparse.Namespace, **overrides: Any) -> Scenario:
     extra: dict[str, Any] = {k: v for k, v in overrides.items() if v is not None}
     if getattr(args, "modes", None) is not None:
         extra["model.n_modes"] = args.modes
-    extra.update(dict(getattr(args, "overrides", None) or []))
+    extra.update(overrides_from_args(args))
     return load_scenario(getattr(args, "scenario", None), extra)
 
 
@@ -95,13 +114,29 @@ def progress_bar(label: str, unit: str, quiet: bool = False) -> Callable[[int, i
     start = time.perf_counter()
 
     def draw(done: int, total: int) -> None:
+        global _LINE_OPEN
         width = 30
         filled = width * done // max(total, 1)
         rate = done / max(time.perf_counter() - start, 1e-9)
         bar = "#" * filled + "." * (width - filled)
         sys.stderr.write(f"\r{label} [{bar}] {done}/{total} {unit} ({rate:,.0f}/s)")
-        if done >= total:
+        _LINE_OPEN = done < total
+        if not _LINE_OPEN:
             sys.stderr.write("\n")
         sys.stderr.flush()
 
     return draw
+
+
+#: A progress bar is drawn on stderr without its newline yet.
+_LINE_OPEN = False
+
+
+def end_progress_line() -> None:
+    """Ends a progress bar's line if one is open, so that a message after it (an error,
+    "interrupted") is a line of its own."""
+    global _LINE_OPEN
+    if _LINE_OPEN:
+        _LINE_OPEN = False
+        sys.stderr.write("\n")
+        sys.stderr.flush()
