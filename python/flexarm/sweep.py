@@ -104,15 +104,20 @@ def _grid_values(key: str, value: Any) -> list[float]:
             check_number(f"sweep.grid.{key}.{end}", value[end], error=E)
             for end in ("start", "stop")
         )
-        return [float(v) for v in np.linspace(start, stop, num)]
+        if math.isfinite(stop - start):
+            return [float(v) for v in np.linspace(start, stop, num)]
+        # a range wider than the largest double (1e308 to -1e308): no overflow on the way
+        t = np.linspace(0.0, 1.0, num)
+        return [float(v) for v in start * (1.0 - t) + stop * t]
     raise ScenarioError(
         f"sweep.grid.{key} must be a non-empty list of numbers or a table "
         f"{{start, stop, num}}, got {short_repr(value)}"
     )
 
 
-def load_sweep(path: str | Path) -> SweepSpec:
-    """Read a sweep file. @raises ScenarioError naming the bad key."""
+def load_sweep(path: str | Path, overrides: Mapping[str, Any] | None = None) -> SweepSpec:
+    """Read a sweep file; ``overrides`` (dotted keys, as ``--set`` gives them) change its base
+    scenario, under the grid. @raises ScenarioError naming the bad key."""
     data = read_toml(path)
     sweep = data.pop("sweep", None)
     if not isinstance(sweep, Mapping):
@@ -126,7 +131,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     grid_table = sweep.get("grid")
     if not isinstance(grid_table, Mapping) or not grid_table:
         raise ScenarioError("sweep.grid must be a table with at least one parameter")
-    base = scenario_from_mapping(data, str(path))
+    base = scenario_from_mapping(data, str(path), overrides)
     grid = {key: _grid_values(key, value) for key, value in grid_table.items()}
     _check_size(base, grid)
     base.with_overrides({key: values[0] for key, values in grid.items()})  # keys and types

@@ -5,7 +5,13 @@ from __future__ import annotations
 
 import argparse
 
-from flexarm.cli.common import emit_json, path_argument, progress_bar
+from flexarm.cli.common import (
+    add_set_argument,
+    emit_json,
+    overrides_from_args,
+    path_argument,
+    progress_bar,
+)
 
 HELP = "run a robustness study ([uncertainty] table) and write its runs and summary"
 
@@ -18,6 +24,7 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
         metavar="FILE.toml",
         help="study file: a scenario with [study] and [uncertainty] tables (docs/studies.md)",
     )
+    add_set_argument(parser)
     parser.add_argument(
         "--engine",
         choices=("local", "dask"),
@@ -55,11 +62,9 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from flexarm.exceptions import InvalidParameterError
     from flexarm.study import format_summary, load_study, write_study
+    from flexarm.study.engines import check_engine
 
-    if args.scheduler is not None and args.engine != "dask":
-        raise InvalidParameterError(f"--scheduler {args.scheduler} needs --engine dask")
-    if args.workers is not None and args.workers < 1:
-        raise InvalidParameterError(f"--workers must be >= 1, got {args.workers}")
+    check_engine(args.engine, args.scheduler, args.workers)  # before the study is read
     if args.table == "parquet":
         try:
             import pyarrow  # noqa: F401 - only whether it is there
@@ -67,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidParameterError(
                 "--table parquet needs pyarrow (pip install 'flexarm[dask]'); or --table csv"
             ) from None
-    spec = load_study(args.scenario)
+    spec = load_study(args.scenario, overrides_from_args(args))
     progress = progress_bar("study", "runs", args.quiet)
     summary = write_study(
         spec,

@@ -7,7 +7,13 @@ import csv
 import time
 from typing import IO, Any
 
-from flexarm.cli.common import emit_json, path_argument, progress_bar
+from flexarm.cli.common import (
+    add_set_argument,
+    emit_json,
+    overrides_from_args,
+    path_argument,
+    progress_bar,
+)
 from flexarm.io import atomic_write, check_output_file
 
 HELP = "simulate every point of a parameter grid ([sweep] table) and write its metrics"
@@ -21,6 +27,7 @@ def populate_parser(parser: argparse.ArgumentParser) -> None:
         metavar="FILE.toml",
         help="scenario file with a [sweep] table (see docs/performance.md)",
     )
+    add_set_argument(parser)
     parser.add_argument(
         "--csv", type=path_argument, metavar="FILE", help="write one row per point (on success)"
     )
@@ -34,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.csv)  # before the sweep, not after it
     from flexarm.sweep import columns, load_sweep, run_sweep  # SciPy: after the quick checks
 
-    spec = load_sweep(args.scenario)
+    spec = load_sweep(args.scenario, overrides_from_args(args))
     start = time.perf_counter()
     progress = progress_bar("sweep", "points", args.quiet)
     rows = run_sweep(spec, progress, threads=args.threads)

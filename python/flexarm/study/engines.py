@@ -10,6 +10,7 @@ results do not depend on the thread or the process that computes them).
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 from collections.abc import Callable, Iterator
@@ -18,11 +19,12 @@ from typing import Any
 
 import numpy as np
 
-from flexarm.exceptions import FlexarmError
+from flexarm.exceptions import FlexarmError, InvalidParameterError
+from flexarm.schema import check_choice, check_number, short_repr
 from flexarm.study.runner import Chunk, prepare_chunk, run_chunk, simulate_chunk
 from flexarm.study.spec import StudySpec
 
-__all__ = ["CHUNK", "ENGINES", "chunks", "run_study"]
+__all__ = ["CHUNK", "ENGINES", "check_engine", "chunks", "max_workers", "run_study"]
 
 #: Runs per chunk at most: the scheduler costs about 1 ms a task and a run about 30 us, so
 #: thousands of runs a task keep that overhead to a few percent.
@@ -68,6 +70,44 @@ def _local(spec: StudySpec, progress: Progress, threads: int) -> list[dict[str, 
     return parts
 
 
+#: Scheduler addresses the dask engine connects to: tls:// needs certificates and ucx:// the
+#: UCX transport, neither of which it configures.
+SCHEDULER_PROTOCOLS = ("tcp://",)
+
+
+def max_workers() -> int:
+    """The most LocalCluster worker processes: one per core (each is a Python process of about
+    120 MB; more than the cores only share them)."""
+    return os.cpu_count() or 1
+
+
+def check_engine(engine: str, scheduler: str | None, workers: int | None) -> None:
+    """The engine's arguments, before the study is read or anything starts.
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown engine, a scheduler or workers without the dask engine, a scheduler address
+        that is not tcp://HOST:PORT, workers outside [1, cores].
+    """
+    check_choice("engine", engine, ENGINES)
+    if scheduler is not None:
+        if engine != "dask":
+            raise InvalidParameterError(f"--scheduler {scheduler} needs --engine dask")
+        if not isinstance(scheduler, str) or not scheduler.startswith(SCHEDULER_PROTOCOLS):
+            raise InvalidParameterError(
+                f"scheduler must be an address tcp://HOST:PORT, got {short_repr(scheduler)} "
+                "(tls:// and ucx:// need a security or transport set-up that flexarm does "
+                "not make; connect through tcp://)"
+            )
+    if workers is not None:
+        if scheduler is not None:
+            raise InvalidParameterError(
+                "workers sets the size of a LocalCluster: it does not apply with a scheduler"
+            )
+        check_number("workers", workers, integer=True, lo=1, hi=max_workers())
+
+
 def _dask(
     spec: StudySpec, progress: Progress, scheduler: str | None, workers: int | None
 ) -> list[dict[str, np.ndarray]]:
@@ -80,10 +120,14 @@ def _dask(
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(
-            n_workers=workers or os.cpu_count() or 1,
+            # no more processes than runs: each costs about 120 MB
+            n_workers=max(1, min(workers or max_workers(), spec.size)),
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
+            # the workers' own log lines (a WARNING for each worker Ctrl-C stops) are not
+            # flexarm's output: its errors reach here as exceptions
+            silence_logs=logging.CRITICAL,
         )
     try:
         with Client(cluster if cluster is not None else scheduler) as client:
@@ -140,6 +184,7 @@ def run_study(
         If a run id came back missing or twice (it never should: a chunk a dead worker held
         is run again, and its result is taken once).
     """
+    check_engine(engine, scheduler, workers)
     if engine == "local":
         parts = _local(spec, progress, threads)
     elif engine == "dask":

@@ -30,7 +30,8 @@ def _histograms(spec: StudySpec, table: Mapping[str, np.ndarray]) -> Figure:
                 ax.hist(v, bins=30, alpha=0.5, label=name)
         ax.set_xlabel(f"{metric} ({unit})")
         ax.set_ylabel("stable runs")
-    axes[0].legend()
+    if axes[0].get_legend_handles_labels()[0]:  # no finite metric of any controller: none
+        axes[0].legend()
     axes[-1].set_axis_off()
     return fig
 
@@ -46,9 +47,13 @@ def _axes_of_map(spec: StudySpec) -> tuple[str, str] | None:
 def _edges(values: np.ndarray, key: str, spec: StudySpec) -> np.ndarray:
     if key in spec.grid:  # one cell per grid value
         g = np.asarray(spec.grid[key])
-        mid = (g[1:] + g[:-1]) / 2 if g.size > 1 else np.array([])
-        step = (g[-1] - g[0]) / max(g.size - 1, 1) or 1.0
-        return np.concatenate([[g[0] - step / 2], mid, [g[-1] + step / 2]])
+        # in halves: a grid may span the doubles (1e308 to -1e308) without overflowing
+        mid = g[1:] / 2 + g[:-1] / 2 if g.size > 1 else np.array([])
+        first, last = float(g[0]), float(g[-1])  # Python floats: inf, not a warning
+        half = (last / 2 - first / 2) / max(g.size - 1, 1) or 0.5
+        big = float(np.finfo(float).max)
+        ends = [max(min(first - half, big), -big), max(min(last + half, big), -big)]
+        return np.concatenate([[ends[0]], mid, [ends[1]]])
     lo, hi = float(values.min()), float(values.max())
     return np.linspace(lo, hi if hi > lo else lo + 1.0, MAP_BINS + 1)
 

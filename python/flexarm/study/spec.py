@@ -80,16 +80,30 @@ class Distribution:
         """``size`` draws from this parameter's own stream: PCG64 seeded with (seed, a CRC of
         the key), so adding a parameter does not change the draws of the others."""
         rng = np.random.Generator(np.random.PCG64([seed, zlib.crc32(self.key.encode())]))
-        if self.kind == "normal":
-            mean, std = self.args
-            return mean + std * rng.standard_normal(size)
-        if self.kind == "uniform":
-            low, high = self.args
-            return low + (high - low) * rng.random(size)
-        if self.kind == "lognormal":
-            median, sigma = self.args
-            return median * np.exp(sigma * rng.standard_normal(size))
-        return np.asarray(self.args, dtype=float)[rng.integers(0, len(self.args), size)]
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, by name
+            if self.kind == "normal":
+                mean, std = self.args
+                out = mean + std * rng.standard_normal(size)
+            elif self.kind == "uniform":
+                low, high = self.args
+                u = rng.random(size)
+                if math.isfinite(high - low):
+                    out = low + (high - low) * u
+                else:  # a range wider than the largest double: the same draws, no overflow
+                    out = low * (1.0 - u) + high * u
+            elif self.kind == "lognormal":
+                median, sigma = self.args
+                out = median * np.exp(sigma * rng.standard_normal(size))
+            else:
+                out = np.asarray(self.args, dtype=float)[rng.integers(0, len(self.args), size)]
+        if not np.all(np.isfinite(out)):
+            bad = out[~np.isfinite(out)][0]
+            raise ScenarioError(
+                f"uncertainty.parameters.{self.key}: the {self.kind} distribution with "
+                f"{', '.join(f'{a:g}' for a in self.args)} draws {bad} (beyond the largest "
+                "double); narrow it"
+            )
+        return out
 
 
 @dataclass(frozen=True)
@@ -192,9 +206,10 @@ def _unknown(table: str, given: Mapping[str, Any], allowed: tuple[str, ...]) -> 
         raise ScenarioError(f"unknown key '{table}.{unknown[0]}' (allowed: {', '.join(allowed)})")
 
 
-def load_study(path: str | Path) -> StudySpec:
+def load_study(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudySpec:
     """Read a study file and check it whole (every key, and the base scenario with the first
-    value of each parameter) before anything runs.
+    value of each parameter) before anything runs. ``overrides`` (dotted keys, as ``--set``
+    gives them) change its base scenario, under the grid and the uncertain parameters.
 
     Raises
     ------
@@ -245,7 +260,7 @@ def load_study(path: str | Path) -> StudySpec:
     if both:
         raise ScenarioError(f"'{sorted(both)[0]}' is both in sweep.grid and uncertain: choose one")
 
-    base = scenario_from_mapping(data, str(path))
+    base = scenario_from_mapping(data, str(path), overrides)
     spec = StudySpec(base.data, str(path), chosen, grid, uncertain, int(samples), int(seed), limits)
     _check_runs(base, spec.size)
     first = {
@@ -278,8 +293,15 @@ def parameter_types(base: Scenario, keys: Sequence[str]) -> list[Callable[[float
         node: Any = base.data
         for part in key.split("."):
             node = node.get(part) if isinstance(node, Mapping) else None
-        out.append(round if isinstance(node, int) and not isinstance(node, bool) else float)
+        integer = isinstance(node, int) and not isinstance(node, bool)
+        out.append(_nearest_integer if integer else float)
     return out
+
+
+def _nearest_integer(value: float) -> Any:
+    """``round(value)``; a value that is not finite stays as it is, for the key's check to
+    refuse with its name (``round(inf)`` raises OverflowError)."""
+    return round(value) if math.isfinite(value) else value
 
 
 def typed_overrides(base: Scenario, values: Mapping[str, float]) -> dict[str, Any]:
