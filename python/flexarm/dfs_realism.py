@@ -268,6 +268,18 @@ def critical_modal_ratio(
     return hi
 
 
+def _critical_or_none(scenario: Scenario, n_modes: int, sampled: bool) -> float | None:
+    """critical_modal_ratio, or None at a point that no ratio up to 0.5 makes stable."""
+    try:
+        return critical_modal_ratio(scenario, n_modes, sampled=sampled)
+    except NumericalError:
+        return None
+
+
+def _zeta_words(ratio: float | None) -> str:
+    return f"zeta >= {ratio:.4f}" if ratio is not None else "no zeta up to 0.5"
+
+
 def modal_damping_case(
     scenario: Scenario, n_modes: int = MODAL_MODES, ratio: float | None = None
 ) -> RealismCase:
@@ -285,8 +297,8 @@ def modal_damping_case(
     lo, hi = 1.0 / (2 * tau), 1.0 / tau
     in_band = [i + 1 for i, m in enumerate(band) if lo < m["frequency_hz"] < hi]
     stable = bool(r.stable) and bool(r.stable_by_roots) and bool(sampled.stable)
-    zeta_sampled = critical_modal_ratio(scenario, n_modes, sampled=True)
-    zeta_continuous = critical_modal_ratio(scenario, n_modes, sampled=False)
+    zeta_sampled = _critical_or_none(scenario, n_modes, sampled=True)
+    zeta_continuous = _critical_or_none(scenario, n_modes, sampled=False)
     continuous = (
         f"continuous: spectral abscissa {r.spectral_abscissa:.4g} 1/s, first critical delay "
         + (f"{first * 1e3:.4g} ms (margin {(first - tau) * 1e3:+.3g} ms)" if first else "none")
@@ -298,7 +310,8 @@ def modal_damping_case(
         f"{continuous}; sampled: spectral radius {sampled.spectral_radius:.5f}, its mode at "
         f"{_dominant_hz(sampled):.4g} Hz, stable up to d = {sampled.max_stable_delay_samples} "
         f"(margin {sampled.max_stable_delay_samples - d:+d} sample(s)); stable only with "
-        f"zeta >= {zeta_sampled:.4f} on every mode (continuous: {zeta_continuous:.4f}); "
+        f"{_zeta_words(zeta_sampled)} on every mode (continuous: "
+        f"{_zeta_words(zeta_continuous)}); "
         f"flexible modes in the band {lo:g}-{hi:g} Hz of negative DFS damping: "
         f"{in_band or 'none'}",
         {

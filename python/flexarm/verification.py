@@ -18,6 +18,7 @@ from flexarm import _core, controllers
 from flexarm.analysis.fidelity import TIGHT_ATOL, TIGHT_RTOL, integrator_errors, zoh_matrices
 from flexarm.config import Scenario
 from flexarm.exceptions import InvalidParameterError
+from flexarm.schema import check_number
 from flexarm.simulation import check_run_size
 
 __all__ = ["reference_law", "simulate_zoh", "verify_controller", "verify_scenario"]
@@ -106,7 +107,7 @@ def verify_controller(
             "runs are checked by energy and momentum, docs/nonlinear.md); use model.kind = "
             "'linear'"
         )
-    check_run_size(scenario, runs=4)  # exact, RK4 at 1 and 2 x substeps, CVODE: at once
+    rtol, atol = check_arguments(scenario, rtol, atol)
     model = scenario.model
     x0 = scenario.initial_state
     controller = controllers.build(scenario, name)
@@ -159,6 +160,21 @@ def verify_controller(
     return result
 
 
+def check_arguments(scenario: Scenario, rtol: Any, atol: Any) -> tuple[float, float]:
+    """The reference's tolerances (the bounds of ``simulation.cvode_rtol`` and
+    ``cvode_atol``) and the run's size, checked before anything runs or is printed.
+
+    Raises
+    ------
+    InvalidParameterError
+        Naming the argument, the value and what is allowed.
+    """
+    rtol = check_number("rtol", rtol, lo=1e-14, hi=1e-2)
+    atol = check_number("atol", atol, lo=0.0, lo_open=True)
+    check_run_size(scenario, runs=4)  # exact, RK4 at 1 and 2 x substeps, CVODE: at once
+    return rtol, atol
+
+
 def verify_scenario(
     scenario: Scenario,
     controller_names: list[str] | None = None,
@@ -169,6 +185,7 @@ def verify_scenario(
 ) -> dict[str, dict[str, Any]]:
     """:func:`verify_controller` for each controller (default: every registered one that has
     a reference law)."""
+    rtol, atol = check_arguments(scenario, rtol, atol)
     if controller_names is None:
         names = [n for n, c in controllers.registry().items() if c.reference_law is not None]
     else:

@@ -222,7 +222,7 @@ def print_realism(cases: tuple[RealismCase, ...], k: float, tau: float) -> None:
     for c in cases:
         print(f"\n{c.option}: {c.setting}\n  {c.verdict.upper()}: {c.margin}")
     band = next((c for c in cases if c.option == "modal damping"), None)
-    if band is not None:
+    if band is not None and "band" in band.values:  # not in a case that was not assessed
         print(
             "\n  DFS damping per mode (first order, from the phase w tau of the DFS term; "
             f"negative between {band.values['band_hz'][0]:g} and {band.values['band_hz'][1]:g} Hz)"

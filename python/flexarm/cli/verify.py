@@ -62,12 +62,13 @@ def run(args: argparse.Namespace) -> int:
     # SciPy (through the analysis) is imported once the input is known to be good: errors
     # and --help stay quick
     from flexarm.analysis.fidelity import TIGHT_ATOL, TIGHT_RTOL
-    from flexarm.verification import verify_scenario
+    from flexarm.verification import check_arguments, verify_scenario
 
     if args.rtol is None:
         args.rtol = TIGHT_RTOL
     if args.atol is None:
         args.atol = TIGHT_ATOL
+    check_arguments(scenario, args.rtol, args.atol)  # an error is the only line on stderr
     progress(f"flexarm verify: {scenario.source}, {scenario.n_modes} modes")
     results = verify_scenario(scenario, args.controller, rtol=args.rtol, atol=args.atol)
     model = scenario.model
