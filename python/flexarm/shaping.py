@@ -18,6 +18,7 @@ import numpy as np
 from flexarm import _core
 from flexarm._core import DigitalShaper, ReferenceProfile, Shaper
 from flexarm.exceptions import InvalidParameterError
+from flexarm.schema import check_number
 
 __all__ = [
     "PROFILE_KINDS",
@@ -104,7 +105,8 @@ def shaper(
         raise InvalidParameterError(
             f"damping_ratios must have one entry or one per frequency ({f.size}), got {z.size}"
         )
-    return _core.design_shaper(kind, f, z, float(vtol))
+    vtol = check_number("vtol", vtol, lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    return _core.design_shaper(kind, f, z, vtol)
 
 
 def model_shaper(kind: str, model: Any, modes: int = 1, vtol: float = 0.05) -> Shaper:

@@ -43,6 +43,11 @@ _NAMED_LIMITS: dict[str, tuple[float, str]] = {
 
 _C_INT = (-(2**31), 2**31 - 1)
 
+#: Integer arguments of another C++ type than int: name -> their range.
+_NAMED_RANGES: dict[str, tuple[int, int]] = {
+    "noise_seed": (0, 2**64 - 1),  # std::uint64_t
+}
+
 
 def _describe(value: Any) -> str:
     """The value as a message shows it: numbers and short strings as written, anything else
@@ -170,13 +175,17 @@ def _expected(annotation: str) -> tuple[str, Callable[[Any], bool]] | None:
         dims = "a matrix (2-D array)" if "[m, n]" in a else "a 1-D array"
         optional = a.endswith("| None")
 
+        most = 2 if "[m, n]" in a else 1  # a vector may also be given as a column
+
         def is_real_array(v: Any) -> bool:
             if v is None:
                 return optional
             try:
-                return bool(np.asarray(v).dtype.kind in "biuf")
+                arr = np.asarray(v)
             except (TypeError, ValueError):
                 return False
+            column = arr.ndim == 2 and arr.shape[1] == 1
+            return bool(arr.dtype.kind in "biuf") and (arr.ndim <= most or (most == 1 and column))
 
         return f"{dims} of real numbers{' or None' if optional else ''}", is_real_array
     if a == "str":
@@ -234,15 +243,17 @@ def _problem(
         value = bound[name]
         if not accepts(value):
             return TypeError(f"{label}: {name} must be {text}, got {_describe(value)}")
-        if text == "an integer" and out_of_range is None and not _C_INT[0] <= value <= _C_INT[1]:
+        lo, hi = _NAMED_RANGES.get(name, _C_INT)
+        if text == "an integer" and out_of_range is None and not lo <= value <= hi:
             limit = _NAMED_LIMITS.get(name)
             bound_text = (
                 f"the limit is {limit[0]:g} {limit[1]} (docs/limits.md)"
-                if limit
-                else f"it must be in [{_C_INT[0]}, {_C_INT[1]}]"
+                if limit and value > hi
+                else f"it must be an integer in [{lo}, {hi}]"
             )
             out_of_range = InvalidParameterError(
-                f"{label}: {name} = {value} is too large; {bound_text}"
+                f"{label}: {name} = {value} is {'too large' if value > hi else 'too small'}; "
+                f"{bound_text}"
             )
     return out_of_range
 
@@ -276,6 +287,30 @@ def _wrap(func: Any, label: str) -> Any:
     return call
 
 
+def _wrap_setter(prop: property, label: str, attr: str) -> property:
+    """The property with its setter's argument errors explained under the property's name
+    (``BeamParameters.length = '0.9'``: "length must be a real number, got '0.9'")."""
+    setter = prop.fset
+
+    def fset(self: Any, value: Any) -> None:
+        try:
+            setter(self, value)  # type: ignore[misc]
+        except TypeError as err:
+            if not any(m in str(err) for m in _PYBIND_MESSAGES):
+                raise
+            for params in _signatures(getattr(setter, "__doc__", None)):
+                named = [p for p in params if p[0] != "self"]
+                expected = _expected(named[0][1]) if len(named) == 1 else None
+                if expected is not None and not expected[1](value):
+                    raise TypeError(
+                        f"{label}: {attr} must be {expected[0]}, got {_describe(value)}"
+                    ) from None
+            raise
+
+    fset.__wrapped_by_flexarm__ = True  # type: ignore[attr-defined]
+    return property(prop.fget, fset, prop.fdel, prop.__doc__)
+
+
 def install(module: types.ModuleType = _core) -> None:
     """Wrap every function, constructor and method of the compiled module so that pybind11's
     argument errors are explained (idempotent)."""
@@ -293,6 +328,10 @@ def install(module: types.ModuleType = _core) -> None:
                     setattr(obj, attr, _wrap(member, f"{name}()"))
                 elif attr.startswith("_"):
                     continue
+                elif isinstance(member, property) and member.fset is not None:
+                    if getattr(member.fset, "__wrapped_by_flexarm__", False):
+                        continue
+                    setattr(obj, attr, _wrap_setter(member, f"{name}.{attr}", attr))
                 elif isinstance(member, staticmethod):
                     setattr(obj, attr, staticmethod(_wrap(member.__func__, f"{name}.{attr}()")))
                 elif type(member).__name__ == "instancemethod":
