@@ -260,11 +260,21 @@ def _swap_into_place(new: Path, target: Path) -> None:
         # lock (an exchange needs both folders to exist), so two runs never meet half-way; a
         # reader may briefly find no folder, but never a mixed one.
         fd = os.open(target.parent, os.O_RDONLY)
+        old = new.with_name(new.name + ".old")
         try:
             fcntl.flock(fd, fcntl.LOCK_EX)
-            with contextlib.suppress(FileNotFoundError):
-                os.rename(target, new.with_name(new.name + ".old"))
-            os.rename(new, target)
+            try:
+                with contextlib.suppress(FileNotFoundError):
+                    os.rename(target, old)
+                os.rename(new, target)
+            except BaseException:
+                # interrupted (or failed) between the two renames: the old folder goes back,
+                # still under the lock. Checked outside it, "target is missing" can be
+                # another run's swap half-way, and putting an old folder there made that
+                # run fail and lose its new folder (the flaky concurrent-writers test).
+                if os.path.lexists(old) and not os.path.lexists(target):
+                    os.rename(old, target)
+                raise
             return
         finally:
             os.close(fd)
@@ -336,8 +346,6 @@ def replaced_folder(path: str | Path, allowed: frozenset[str] | None = None) -> 
             raise OutputError(f"cannot write the folder {path}: {err.strerror}") from None
     finally:
         old_copy = tmp.with_name(tmp.name + ".old")  # the locked swap's old folder
-        if old_copy.exists() and not os.path.lexists(target):
-            os.rename(old_copy, target)  # interrupted between its two renames: put it back
         for leftover in (tmp, old_copy):  # the new folder on failure, the old on success
             shutil.rmtree(leftover, ignore_errors=True)
         for parent in reversed(created):
