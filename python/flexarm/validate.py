@@ -261,7 +261,10 @@ def _problem(
 def _explain(
     func: Any, label: str, args: tuple[Any, ...], kwargs: dict[str, Any]
 ) -> Exception | None:
-    problems = [_problem(label, params, args, kwargs) for params in _signatures(func.__doc__)]
+    signatures = _signatures(func.__doc__)
+    if len(signatures) > 1:  # an overloaded function's docstring starts with f(*args, **kwargs)
+        signatures = [p for p in signatures if not all(n.startswith("*") for n, _, _ in p)]
+    problems = [_problem(label, params, args, kwargs) for params in signatures]
     if not problems or any(p is None for p in problems):
         return None  # an overload accepts these types: the error is not about them
     return problems[0]
@@ -298,7 +301,14 @@ def _wrap_setter(prop: property, label: str, attr: str) -> property:
         except TypeError as err:
             if not any(m in str(err) for m in _PYBIND_MESSAGES):
                 raise
-            for params in _signatures(getattr(setter, "__doc__", None)):
+            # a setter has no docstring: its signatures are those the error lists,
+            # "1. (self: flexarm._core.BeamParameters, arg0: ...) -> None"
+            listed = "\n".join(
+                "setter" + line.strip().split(". ", 1)[1]
+                for line in str(err).splitlines()
+                if line.strip()[:1].isdigit() and ". (" in line
+            )
+            for params in _signatures(listed):
                 named = [p for p in params if p[0] != "self"]
                 expected = _expected(named[0][1]) if len(named) == 1 else None
                 if expected is not None and not expected[1](value):
