@@ -80,8 +80,13 @@ TEST(RuntimeDelayLine, CheckNamesTheDelayAndTheCapacity) {
   EXPECT_EQ(rt::DelayLine<4>::check(0).code, rt::Error::OutOfRange);
   EXPECT_EQ(rt::DelayLine<rt::Dynamic>::check(-2).code, rt::Error::OutOfRange);
   EXPECT_STREQ(rt::DelayLine<rt::Dynamic>::check(0).message,
-               "delay (samples) must be an integer >= 1, got 0");
+               "delay (samples) must be an integer in [1, 1000000] (the limit of a delay line "
+               "of dynamic capacity: 8 MB; docs/limits.md), got 0");
   EXPECT_TRUE(rt::DelayLine<rt::Dynamic>::check(100000).ok());
+  // limits::kMaxDelayLine, checked before the line is allocated (INT_MAX: 16 GiB)
+  EXPECT_TRUE(rt::DelayLine<rt::Dynamic>::check(1000000).ok());
+  EXPECT_EQ(rt::DelayLine<rt::Dynamic>::check(1000001).code, rt::Error::OutOfRange);
+  EXPECT_EQ(rt::DelayLine<rt::Dynamic>::check(2147483647).code, rt::Error::OutOfRange);
 }
 
 TEST(RuntimeDelayLine, BadDelayThrowsInTheExceptionsBuild) {

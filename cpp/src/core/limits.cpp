@@ -54,6 +54,10 @@ void check_run_size(double duration_s, double rate_hz, double substeps, int n_st
     return " would need " + std::string(n_states > 0 ? "" : "at least ") + format_bytes(bytes) +
            " for the trajectory" + (runs > 1.0 ? "s of " + number(runs) + " runs" : std::string());
   };
+  if (!(samples >= 1.0)) {  // also here, so that every caller refuses before any work
+    throw InvalidArgument("duration_s * rate_hz must be at least 1 sample, got " +
+                          detail::format_number(samples));
+  }
   if (!(samples <= kMaxSamples)) {
     refuse("duration_s * rate_hz = " + number(samples) + " samples" + memory(),
            number(kMaxSamples) + " samples (" + number(kMaxSamples / rate_hz) + " s at " +

@@ -42,9 +42,7 @@ void validate_options(const SimulationOptions& options) {
   detail::require_positive("rate_hz", options.rate_hz);
   detail::require_positive("duration_s", options.duration_s);
   detail::require(options.substeps >= 1, "substeps", "an integer >= 1", options.substeps);
-  detail::require(options.duration_s * options.rate_hz >= 1.0, "duration_s * rate_hz",
-                  "at least 1 sample", options.duration_s * options.rate_hz);
-  limits::check_run_size(options.duration_s, options.rate_hz, options.substeps);
+  limits::check_run_size(options.duration_s, options.rate_hz, options.substeps);  // >= 1 sample
   detail::require(std::isfinite(options.divergence_factor) && options.divergence_factor >= 0.0,
                   "divergence_factor", "finite and >= 0 (0: stop only at a non-finite state)",
                   options.divergence_factor);
