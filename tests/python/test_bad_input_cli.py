@@ -159,6 +159,17 @@ CASES: list[Case] = [
     Case("thickness 1e-300", ("modes", "--scenario", "{tmp}/s.toml"),
          "the area b h (m^2) = 1.9008e-302 is outside [1e-100, 1e100]",
          _write({"s.toml": "[beam]\nthickness = 1e-300\n"})),
+    # -- issue 28: the digital shaper's length (these crashed with SIGSEGV: a subprocess each) --
+    Case("shaper frequency 1e-300", ("shaper", "--kind", "zv", "--frequency", "1e-300",
+                                     "--rate", "1000"),
+         "samples at 1000 Hz and would need"),
+    Case("shaper rate 1e300", ("shaper", "--kind", "zv", "--frequency", "10", "--rate", "1e300"),
+         "the limit is 1000000 samples"),
+    Case("shaper frequency 1e-300 in the loop",
+         ("simulate", "--controller", "pd-ff", "--duration", "0.1",
+          "--set", "reference.kind=step", "--set", "reference.angle=0.5",
+          "--set", "reference.shaper=zv", "--set", "reference.shaper_frequencies_hz=[1e-300]"),
+         "the limit is 1000000 samples"),
 ]  # fmt: skip
 
 
@@ -270,6 +281,268 @@ def test_bad_input_is_one_line_status_2_and_changes_nothing(case, outcomes):
     assert_one_line_error(result.status, result.stderr, case.message)
     assert result.stdout == ""
     assert result.changed == []
+
+
+# -- issue 28: bad input that got through, run in-process (flexarm.__main__.main) ------------
+# Each case is one class of the issue; none allocates much or crashes any more, so they run in
+# this process (a case is a fraction of a second): one line on stderr, status 2, nothing on
+# stdout, no warning (pytest turns warnings into errors) and no traceback.
+
+STUDY = """[study]
+controllers = ["pd"]
+[uncertainty]
+samples = 2
+[simulation]
+duration_s = 0.05
+"""
+SWEEP = '[sweep]\ncontroller = "pd"\n[simulation]\nduration_s = 0.05\n'
+SHAPED = ("--set", "reference.kind=step", "--set", "reference.angle=0.5",
+          "--set", "reference.shaper=zv")  # fmt: skip
+ZVDD_8 = ("shaper", "--kind", "zvdd", "--frequency", *[str(10.0 * k) for k in range(1, 9)])
+
+
+@dataclass(frozen=True)
+class InProcess:
+    name: str
+    args: tuple[str, ...]  # "{tmp}" is the test's folder
+    message: str
+    files: dict[str, str] = field(default_factory=dict)
+
+
+IN_PROCESS: list[InProcess] = [
+    # 1. the digital shaper's length
+    InProcess("shaper frequency 1e-4", ("shaper", "--kind", "zv", "--frequency", "1e-4",
+                                       "--rate", "1000"), "the limit is 1000000 samples"),
+    InProcess("shaper rate 1e12", ("shaper", "--kind", "zv", "--frequency", "10", "--rate",
+                                   "1e12"), "the limit is 1000000 samples"),
+    InProcess("shaper in a maneuver", ("maneuver", "--shaper", "zv", "--set",
+                                       "reference.shaper_frequencies_hz=[1e-9]"),
+              "the limit is 1000000 samples"),
+    InProcess("shaper in a sweep", ("sweep", "--scenario", "{tmp}/s.toml", *SHAPED, "--set",
+                                    "reference.shaper_frequencies_hz=[1e-300]"),
+              "the limit is 1000000 samples",
+              {"s.toml": SWEEP + '[sweep.grid]\n"controllers.pd.kp" = [1.0, 2.0]\n'}),
+    # 2. multi-mode shapers of k^n impulses
+    InProcess("zvdd of 8 modes", ZVDD_8, "8 modes convolves to 65536 impulses"),
+    InProcess("zvdd of 40 modes", (*ZVDD_8[:4], *[str(k + 1.0) for k in range(40)]),
+              "the limit is 10000 impulses"),
+    InProcess("zvdd of 8 modes in the loop",
+              ("simulate", "--controller", "pd-ff", *SHAPED, "--set", "reference.shaper=zvdd",
+               "--set", "reference.shaper_frequencies_hz=[1,2,3,4,5,6,7,8]"),
+              "convolves to 65536 impulses"),
+    # 3. a key and its sub-key, a value nested thousands deep
+    InProcess("key and sub-key", ("simulate", "--controller", "pd", "--set", "model.n_modes=2",
+                                  "--set", "model.n_modes.x=3"),
+              "both 'model.n_modes' and its sub-key 'model.n_modes.x'"),
+    InProcess("table and its key", ("modes", "--set", "model=1", "--set", "model.n_modes=2"),
+              "both 'model' and its sub-key 'model.n_modes'"),
+    InProcess("sub-key first", ("lqr", "--set", "model.n_modes.x=3", "--set", "model.n_modes=2"),
+              "both 'model.n_modes' and its sub-key"),
+    InProcess("set value nested 3000 deep", ("modes", "--set", "model.n_modes=" + "[" * DEEP
+                                             + "]" * DEEP), "nests arrays or inline tables"),
+    # 5. integers out of range
+    InProcess("seed 2**64", ("simulate", "--controller", "pd", "--set",
+                             f"noise.seed={2**64}"), "noise.seed must be an integer in [0, "),
+    InProcess("seed drawn over 1e308", ("study", "--scenario", "{tmp}/s.toml", "--out",
+                                        "{tmp}/o", "--table", "csv", "--quiet"),
+              "noise.seed must be an integer in [0, 18446744073709551615], got",
+              {"s.toml": STUDY + '[uncertainty.parameters."noise.seed"]\ndistribution = '
+               '"uniform"\nlow = -1e308\nhigh = 1e308\n'}),
+    InProcess("seed 1e300 in a sweep", ("sweep", "--scenario", "{tmp}/s.toml"),
+              "noise.seed must be an integer",
+              {"s.toml": SWEEP + '[sweep.grid]\n"noise.seed" = [1e300]\n'}),
+    # 6. initial_state within a physical range
+    InProcess("x0 1e300", ("simulate", "--controller", "pd", "--set",
+                           "initial_state.values=[1e300,0,0,0,0,0]"),
+              "initial_state.values[0] must be finite and in [-1e+06, 1e+06], got 1e+300"),
+    InProcess("x0 1e300 in verify", ("verify", "--set", "initial_state.values=[0,1e300,0,0,0,0]"),
+              "initial_state.values[1] must be finite"),
+    # 8. NaN printed as a result
+    InProcess("stability of 50 modes", ("stability", "--modes", "50", "--no-sampled"),
+              "coefficients beyond the range of doubles"),
+    # 9. LQG noise levels
+    InProcess("lqg torque noise 1e300", ("simulate", "--controller", "lqg", "--set",
+                                         "controllers.lqg.torque_noise=1e300"),
+              "controllers.lqg.torque_noise must be finite and in (0, 1e+06], got 1e+300"),
+    InProcess("lqg noise_std 1e300", ("simulate", "--controller", "lqg", "--set",
+                                      "controllers.lqg.noise_std=[1e300, 1e300]"),
+              "controllers.lqg.noise_std[0] must be finite and in [0, 1e+09]"),
+    # 10. warnings from studies and sweeps
+    InProcess("normal of std 1e308", ("study", "--scenario", "{tmp}/s.toml", "--out",
+                                      "{tmp}/o", "--table", "csv", "--quiet"),
+              "the normal distribution with 1, 1e+308 draws",
+              {"s.toml": STUDY.replace("samples = 2", "samples = 10")
+               + '[uncertainty.parameters."controllers.pd.kp"]\ndistribution '
+               '= "normal"\nmean = 1.0\nstd = 1e308\n'}),
+    # 11. dfs-pd's delay line
+    InProcess("dfs-pd delay 1e5 s", ("simulate", "--controller", "dfs-pd", "--set",
+                                     "controllers.dfs.tau_s=1e5"),
+              "controllers.dfs.tau_s: delay tau = 100000 s is 1e+08 samples"),
+    # 15. two lines instead of one
+    InProcess("verify rtol 0", ("verify", "--rtol", "0"), "rtol must be"),
+    InProcess("verify atol nan", ("verify", "--atol", "nan"), "atol must be"),
+    InProcess("verify duration 1e-9", ("verify", "--duration", "1e-9"),
+              "duration_s * rate_hz must be at least 1 sample, got 1e-06"),
+    # 16. --set on sweep and study
+    InProcess("sweep --set", ("sweep", "--scenario", "{tmp}/s.toml", "--set", "model.n_modes=99"),
+              "model.n_modes must be an integer in [1, 50], got 99",
+              {"s.toml": SWEEP + '[sweep.grid]\n"controllers.pd.kp" = [1.0]\n'}),
+    InProcess("study --set", ("study", "--scenario", "{tmp}/s.toml", "--out", "{tmp}/o",
+                              "--set", "beam.length=-1"), "beam.length",
+              {"s.toml": STUDY}),
+    # 7. the Dask engine's arguments (refused before dask is imported or a cluster started)
+    InProcess("dask tls scheduler", ("study", "--scenario", "{tmp}/s.toml", "--engine", "dask",
+                                     "--scheduler", "tls://127.0.0.1:1"),
+              "scheduler must be an address tcp://HOST:PORT", {"s.toml": STUDY}),
+    InProcess("dask ucx scheduler", ("study", "--scenario", "{tmp}/s.toml", "--engine", "dask",
+                                     "--scheduler", "ucx://127.0.0.1:1"),
+              "got 'ucx://127.0.0.1:1'", {"s.toml": STUDY}),
+    InProcess("dask 1e20 workers", ("study", "--scenario", "{tmp}/s.toml", "--engine", "dask",
+                                    "--workers", "1" + "0" * 20),
+              "workers must be an integer in [1, ", {"s.toml": STUDY}),
+]  # fmt: skip
+
+
+def test_in_process_case_names_are_unique():
+    names = [c.name for c in IN_PROCESS] + [c.name for c in CASES]
+    assert len(set(names)) == len(names)
+
+
+@pytest.mark.parametrize("case", IN_PROCESS, ids=[c.name for c in IN_PROCESS])
+def test_bad_input_in_process_is_one_line_status_2(case, tmp_path, monkeypatch, capsys):
+    from flexarm.__main__ import main
+
+    for name, text in case.files.items():
+        (tmp_path / name).write_text(text)
+    monkeypatch.chdir(tmp_path)
+    try:
+        status = main([a.replace("{tmp}", str(tmp_path)) for a in case.args])
+    except SystemExit as exit_:  # argparse's errors
+        status = exit_.code
+    out, err = capsys.readouterr()
+    assert_one_line_error(status, err, case.message)
+    assert out == ""
+    assert sorted(os.listdir(tmp_path)) == sorted(case.files)  # nothing written
+
+
+def test_memory_error_is_one_line(monkeypatch, capsys):
+    """12. A legal run that does not fit the memory the process may use (a MemoryError, or
+    C++'s std::bad_alloc, which pybind11 turns into one) is one line and status 2."""
+    from flexarm.__main__ import main
+    from flexarm.cli import modes
+
+    def out_of_memory(args):
+        raise MemoryError("std::bad_alloc")
+
+    monkeypatch.setattr(modes, "run", out_of_memory)
+    assert main(["modes"]) == 2
+    out, err = capsys.readouterr()
+    assert_one_line_error(2, err, "flexarm modes: error: out of memory (std::bad_alloc)")
+    assert out == ""
+
+
+def test_an_interrupted_progress_bar_ends_its_line(monkeypatch, capsys):
+    """15. Ctrl-C (or an error) while a progress bar is drawn: the message is a line of its
+    own, not glued to the bar."""
+    from flexarm.__main__ import main
+    from flexarm.cli import common, modes
+
+    def interrupted(args):
+        common.progress_bar("study", "runs")(3, 10)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(modes, "run", interrupted)
+    assert main(["modes"]) == 130
+    lines = capsys.readouterr().err.split("\n")
+    assert "3/10 runs" in lines[0] and lines[1:] == ["flexarm modes: interrupted", ""]
+
+
+def test_stability_realism_at_an_unstable_point_prints_every_case(capsys):
+    """4. An unstable DFS point: the realism cases say what they can, with no KeyError."""
+    from flexarm.__main__ import main
+
+    assert main(["stability", "--realism", "--k", "200"]) == 0
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err and "modal damping" in out and "not assessed" in out
+
+
+def _api_cases() -> list[tuple[str, Callable[[], object], type[Exception], str]]:
+    """14 (and 13, 9, 2 through Python). Each call must raise the typed error naming the
+    argument, at once (nothing large is allocated first)."""
+    import numpy as np
+
+    import flexarm
+    import flexarm.shaping
+    from flexarm import _core
+    from flexarm.config import load_scenario
+    from flexarm.controllers.lqg import design_lqg
+    from flexarm.lqr import paper_weights
+    from flexarm.study.engines import check_engine
+
+    s = load_scenario()
+    model, pd = s.model, _core.PdController(1.0, 0.5)
+    x0 = np.asarray(s.initial_state)
+    beam = _core.BeamParameters()
+    profile = flexarm.shaping.reference("cycloidal", 0.5, duration_s=1.0)
+    ten = [float(k) for k in range(1, 11)]
+
+    def simulate(**kwargs: object) -> object:
+        return _core.simulate(model, pd, x0, duration_s=2.0, **kwargs)
+
+    return [
+        ("dfs delay 2**31-1", lambda: _core.DelayedFeedbackController(55.0, 2**31 - 1),
+         ValueError, "delay (samples) must be an integer in [1, 1000000]"),
+        ("beam length a string", lambda: setattr(beam, "length", "0.9"), TypeError,
+         "BeamParameters.length: length must be a real number, got '0.9'"),
+        ("beam length None", lambda: setattr(beam, "length", None), TypeError,
+         "length must be a real number, got None"),
+        ("mode_shape 2-D", lambda: model.mode_shape(np.zeros((3, 3))), TypeError,
+         "x must be a 1-D array of real numbers"),
+        ("evaluate 2-D", lambda: profile.evaluate(np.zeros((3, 3))), TypeError, "t_s must be"),
+        ("seed -1", lambda: simulate(noise_seed=-1), ValueError,
+         "noise_seed = -1 is too small; it must be an integer in [0, 18446744073709551615]"),
+        ("seed 2**64", lambda: simulate(noise_seed=2**64), ValueError,
+         "noise_seed = 18446744073709551616 is too large"),
+        ("reference 2-D", lambda: simulate(reference=np.zeros((2001, 2))), ValueError,
+         "reference must be a 1-D array of real numbers (one per sample) or None, got an "
+         "array of shape (2001, 2)"),
+        ("reference complex", lambda: simulate(reference=np.zeros(2001, complex)), ValueError,
+         "reference must be a 1-D array of real numbers"),
+        ("noise_std a list", lambda: simulate(noise_std=[1.0]), ValueError,
+         "noise_std must be a dict {sensor name: value} or None, got a list"),
+        ("quantization a number", lambda: simulate(quantization=1.0), ValueError,
+         "quantization must be a dict {sensor name: value} or None, got 1.0"),
+        ("with_overrides None", lambda: s.with_overrides(None), ValueError,
+         "overrides must be a mapping of dotted keys"),
+        ("shaper vtol a string", lambda: flexarm.shaper("ei", 10.0, 0.0, vtol="a"), ValueError,
+         "vtol must be a finite number in (0, 1), got 'a'"),
+        ("shaper of 10 zvdd modes", lambda: flexarm.shaper("zvdd", ten), ValueError,
+         "a zvdd shaper of 10 modes convolves to 1048576 impulses"),
+        ("psd bins 1e8", lambda: _core.simulate_batch_metrics(
+            [(model, pd, x0)], np.zeros(1), duration_s=2.0, psd_bins=np.zeros((1, 10**6), int),
+            psd_segment=1000), ValueError, "psd_bins columns must be at most"),
+        ("one collocation node", lambda: flexarm.quasipolynomial_stability(
+            [1.0, 1.0], [0.5], 0.1, nodes=1), ValueError, "nodes must be 0 (automatic) or an "
+         "integer >= 2, got 1"),
+        ("lqg torque noise 1e300", lambda: design_lqg(
+            model, 1000.0, ["hub_angle"], [1e-3], 1e300, *paper_weights(2)), ValueError,
+         "torque_noise (N m) must be finite and in (0, 1e+06], got 1e+300"),
+        ("study workers 1e20", lambda: check_engine("dask", None, 10**20), ValueError,
+         "workers must be an integer in [1, "),
+    ]  # fmt: skip
+
+
+API_CASES = _api_cases()
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "message"), [c[1:] for c in API_CASES], ids=[c[0] for c in API_CASES]
+)
+def test_bad_input_of_the_python_api_is_a_typed_error(call, error, message):
+    with pytest.raises(error) as info:
+        call()
+    assert message in str(info.value)
+    assert "incompatible" not in str(info.value) and "C++ type" not in str(info.value)
 
 
 # -- outputs that are written: what they are stays what it is -------------------------------
