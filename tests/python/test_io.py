@@ -288,6 +288,29 @@ def test_concurrent_writers_and_a_reader_never_see_a_mix(tmp_path, how):
     assert entries(tmp_path) == ["done", "out"]
 
 
+def test_a_finished_locked_swap_leaves_another_runs_swap_alone(tmp_path, monkeypatch):
+    """The cause of the once-flaky [locked-rename] case above: a run whose swap has finished
+    found the folder missing (another run between its two renames) and put its own old
+    folder back there, so the other run's second rename failed. Only a run interrupted in
+    its own swap puts an old folder back, under the lock."""
+    monkeypatch.setattr(io, "_renameat2", None)
+    out = tmp_path / "report"
+    with replaced_folder(out, ALLOWED) as tmp:
+        _fill(tmp, "old")
+    real_swap = io._swap_into_place
+
+    def swap_then_another_run_begins_its_own(new, target):
+        real_swap(new, target)
+        os.rename(target, tmp_path / "other.old")  # the other run's first rename
+
+    monkeypatch.setattr(io, "_swap_into_place", swap_then_another_run_begins_its_own)
+    with replaced_folder(out, ALLOWED) as tmp:
+        _fill(tmp, "new")
+    assert not os.path.lexists(out)  # free for the other run's second rename
+    assert (tmp_path / "other.old" / "index.html").read_text() == "new"
+    assert entries(tmp_path) == ["other.old"]
+
+
 def test_an_interrupt_inside_the_locked_swap_puts_the_old_folder_back(tmp_path, monkeypatch):
     monkeypatch.setattr(io, "_renameat2", None)
     out = tmp_path / "report"
