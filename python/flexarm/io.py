@@ -323,6 +323,10 @@ def replaced_folder(path: str | Path, allowed: frozenset[str] | None = None) -> 
                 )
     except OutputError:
         raise
+    except FileNotFoundError:
+        # gone between lexists() and stat() or listdir(): another run's locked swap has it
+        # aside for an instant (the second cause of the flaky [locked-rename] test): as new
+        old = None
     except OSError as err:
         raise OutputError(f"cannot write the folder {path}: {err.strerror}") from None
     created: list[Path] = []

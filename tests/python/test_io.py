@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 import stat
@@ -309,6 +310,28 @@ def test_a_finished_locked_swap_leaves_another_runs_swap_alone(tmp_path, monkeyp
     assert not os.path.lexists(out)  # free for the other run's second rename
     assert (tmp_path / "other.old" / "index.html").read_text() == "new"
     assert entries(tmp_path) == ["other.old"]
+
+
+def test_a_folder_swapped_aside_while_it_is_checked_is_written_as_new(tmp_path, monkeypatch):
+    """The other cause of the once-flaky [locked-rename] case: another run's locked swap
+    moved the folder aside between the check that it exists and the look inside it, which
+    was an error ("No such file or directory")."""
+    monkeypatch.setattr(io, "_renameat2", None)
+    out = tmp_path / "report"
+    with replaced_folder(out, ALLOWED) as tmp:
+        _fill(tmp, "old")
+    real_listdir, missed = os.listdir, []
+
+    def listdir(path):
+        if Path(path).name == "report" and not missed:
+            missed.append(path)
+            raise FileNotFoundError(errno.ENOENT, "No such file or directory", str(path))
+        return real_listdir(path)
+
+    monkeypatch.setattr(io.os, "listdir", listdir)
+    with replaced_folder(out, ALLOWED) as tmp:
+        _fill(tmp, "new")
+    assert missed and (out / "index.html").read_text() == "new"
 
 
 def test_an_interrupt_inside_the_locked_swap_puts_the_old_folder_back(tmp_path, monkeypatch):
