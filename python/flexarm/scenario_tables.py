@@ -341,7 +341,7 @@ def dotted_to_nested(overrides: Mapping[str, Any]) -> dict[str, Any]:
         )
     nested: dict[str, Any] = {}
     given: dict[tuple[str, ...], str] = {}  # the path of each leaf, and its dotted key
-    for dotted, value in overrides.items():
+    for dotted in overrides:
         if not isinstance(dotted, str):
             raise ScenarioError(f"override keys must be dotted strings, got {short_repr(dotted)}")
         path = tuple(dotted.split("."))

@@ -155,7 +155,7 @@ class BeamParameters:
     def density(self) -> float:
         ...
     @density.setter
-    def density(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def density(self, value: typing.Any) -> None:
         ...
     @property
     def flexural_rigidity(self) -> float:
@@ -166,13 +166,13 @@ class BeamParameters:
     def hub_inertia(self) -> float:
         ...
     @hub_inertia.setter
-    def hub_inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def hub_inertia(self, value: typing.Any) -> None:
         ...
     @property
     def length(self) -> float:
         ...
     @length.setter
-    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def length(self, value: typing.Any) -> None:
         ...
     @property
     def mass_per_length(self) -> float:
@@ -183,13 +183,13 @@ class BeamParameters:
     def payload_inertia(self) -> float:
         ...
     @payload_inertia.setter
-    def payload_inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def payload_inertia(self, value: typing.Any) -> None:
         ...
     @property
     def payload_mass(self) -> float:
         ...
     @payload_mass.setter
-    def payload_mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def payload_mass(self, value: typing.Any) -> None:
         ...
     @property
     def second_moment(self) -> float:
@@ -200,19 +200,19 @@ class BeamParameters:
     def thickness(self) -> float:
         ...
     @thickness.setter
-    def thickness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def thickness(self, value: typing.Any) -> None:
         ...
     @property
     def width(self) -> float:
         ...
     @width.setter
-    def width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def width(self, value: typing.Any) -> None:
         ...
     @property
     def youngs_modulus(self) -> float:
         ...
     @youngs_modulus.setter
-    def youngs_modulus(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def youngs_modulus(self, value: typing.Any) -> None:
         ...
 class CareResult:
     """

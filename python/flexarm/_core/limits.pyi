@@ -6,7 +6,7 @@ refused with the same message before Python or C++ allocates anything.
 """
 from __future__ import annotations
 import typing
-__all__: list[str] = ['MAX_CHART_POINTS', 'MAX_DELAY_SAMPLES', 'MAX_DELAY_SCAN', 'MAX_MODES', 'MAX_NODES', 'MAX_RK4_STEPS', 'MAX_ROOTS', 'MAX_SAMPLES', 'MAX_STATES', 'MAX_SUBSTEPS', 'MAX_SWEEP_POINTS', 'MAX_SWEEP_SAMPLES', 'MAX_TRAJECTORY_BYTES', 'check_count', 'check_delay_samples', 'check_delay_scan', 'check_nodes', 'check_run_size', 'format_bytes', 'trajectory_bytes']
+__all__: list[str] = ['MAX_CHART_POINTS', 'MAX_DELAY_LINE', 'MAX_DELAY_SAMPLES', 'MAX_DELAY_SCAN', 'MAX_MODES', 'MAX_NODES', 'MAX_RK4_STEPS', 'MAX_ROOTS', 'MAX_SAMPLES', 'MAX_SHAPER_IMPULSES', 'MAX_SHAPER_SAMPLES', 'MAX_STATES', 'MAX_SUBSTEPS', 'MAX_SWEEP_POINTS', 'MAX_SWEEP_SAMPLES', 'MAX_TRAJECTORY_BYTES', 'check_count', 'check_delay_samples', 'check_delay_scan', 'check_nodes', 'check_run_size', 'format_bytes', 'trajectory_bytes']
 def check_count(name: str, value: typing.SupportsFloat | typing.SupportsIndex, lo: typing.SupportsFloat | typing.SupportsIndex, hi: typing.SupportsFloat | typing.SupportsIndex, what: str) -> None:
     """
     Refuse a count that is not an integer in [lo, hi]; ``what`` says what the count would need.
@@ -56,6 +56,7 @@ def trajectory_bytes(samples: typing.SupportsFloat | typing.SupportsIndex, n_sta
     Bytes of one run's trajectory: samples x (n_states + 6) doubles.
     """
 MAX_CHART_POINTS: float = 100000.0
+MAX_DELAY_LINE: int = 1000000
 MAX_DELAY_SAMPLES: int = 500
 MAX_DELAY_SCAN: int = 100
 MAX_MODES: int = 50
@@ -63,6 +64,8 @@ MAX_NODES: int = 1000
 MAX_RK4_STEPS: float = 10000000000.0
 MAX_ROOTS: int = 1000
 MAX_SAMPLES: float = 20000000.0
+MAX_SHAPER_IMPULSES: float = 10000.0
+MAX_SHAPER_SAMPLES: float = 1000000.0
 MAX_STATES: int = 102
 MAX_SUBSTEPS: float = 100000.0
 MAX_SWEEP_POINTS: float = 1000000.0
