@@ -28,7 +28,8 @@ def amm_linearization(model: Any) -> Linearization:
     B = np.asarray(model.B, dtype=float)
     rates = np.asarray(plant.sensor_rates, dtype=float)
     C = np.vstack([np.asarray(plant.sensors) + rates @ A, np.asarray(model.C)[3:4]])
-    D = np.vstack([rates @ B, np.zeros((1, 1))])
+    # a product with the vector b, as the LQG design computed it before (gemv, not gemm: its bits)
+    D = np.vstack([(rates @ B[:, 0])[:, None], np.zeros((1, 1))])
     n = model.n_modes
     return Linearization(
         A,
