@@ -30,7 +30,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("lqr", "analysis", "io"),
     ("schema",),
     ("interruptible",),
-    ("validate", "exceptions", "_interrupt", "_core"),
+    ("validate", "exceptions", "_interrupt", "_discovery", "_core"),
 ]
 
 ROOT = Path(flexarm.__file__).parent

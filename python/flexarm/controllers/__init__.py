@@ -34,12 +34,11 @@ find the module through :func:`registry`.
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from flexarm._discovery import discover, require_unique
 from flexarm.exceptions import ScenarioError
 
 if TYPE_CHECKING:
@@ -111,21 +110,10 @@ _REGISTRY: dict[str, Controller] = {}
 def refresh() -> dict[str, Controller]:
     """Import every module of this package (its ``__path__``) and collect their
     ``CONTROLLER``: called once at import, and again by a test that adds a module."""
-    found: list[Controller] = []
-    for info in pkgutil.iter_modules(__path__):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
-        spec = getattr(module, "CONTROLLER", None)
-        if isinstance(spec, Controller):
-            found.append(spec)
+    found = discover(__path__, __name__, "CONTROLLER", Controller)
     found.sort(key=lambda c: (c.order, c.name))
-    names = [c.name for c in found]
-    tables = [c.table for c in found if c.table is not None]
-    for what, values in (("name", names), ("table", tables)):
-        dup = {v for v in values if values.count(v) > 1}
-        if dup:
-            raise RuntimeError(f"two controller modules declare the {what} {sorted(dup)[0]!r}")
+    require_unique("controller", "name", [c.name for c in found])
+    require_unique("controller", "table", [c.table for c in found if c.table is not None])
     _REGISTRY.clear()
     _REGISTRY.update({c.name: c for c in found})
     return _REGISTRY

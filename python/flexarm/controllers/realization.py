@@ -138,11 +138,12 @@ class LawLoop:
         without the eigenvalues and the delay scan of the full analysis)."""
         if self.delay is None:
             return self.sampled(lin, rate_hz, computation_delay).spectral_radius
-        k, d = self.delay
-        loop = _core.delay_loop(lin.A, lin.B[:, 0], self.R[0], k, 0.0, -k)
         return float(
             _core.sampled_spectral_radius(
-                loop, d, rate_hz, computation_delay_samples=computation_delay
+                self._delay_loop(lin),
+                self.delay[1],
+                rate_hz,
+                computation_delay_samples=computation_delay,
             )
         )
 
@@ -153,12 +154,17 @@ class LawLoop:
 
     def _sampled_dfs(self, lin: Any, rate_hz: float, computation_delay: int) -> SampledLoop:
         assert self.delay is not None
-        k, d = self.delay
-        loop = _core.delay_loop(lin.A, lin.B[:, 0], self.R[0], k, 0.0, -k)
+        loop, d = self._delay_loop(lin), self.delay[1]
         r = _core.analyze_sampled_loop(
             loop, d, rate_hz, computation_delay_samples=computation_delay
         )
         return SampledLoop(np.asarray(r.eigenvalues), float(r.spectral_radius))
+
+    def _delay_loop(self, lin: Any) -> Any:
+        """The DFS law's continuous loop on the plant (the C++ delay analyses' input)."""
+        assert self.delay is not None
+        k = self.delay[0]
+        return _core.delay_loop(lin.A, lin.B[:, 0], self.R[0], k, 0.0, -k)
 
     def continuous_eigenvalues(self, lin: Any) -> np.ndarray | None:
         """eig(A - b K) of the continuous loop of a static gain; None for a law with a state

@@ -25,14 +25,13 @@ How to add a plant (e.g. ``statespace.py``)
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 from flexarm import _core
+from flexarm._discovery import discover, require_unique
 from flexarm.exceptions import InvalidParameterError, ScenarioError
 from flexarm.plants.linearization import Linearization
 
@@ -109,18 +108,9 @@ _REGISTRY: dict[str, PlantKind] = {}
 
 def refresh() -> dict[str, PlantKind]:
     """Import every module of this package and collect their ``PLANT``."""
-    found: list[PlantKind] = []
-    for info in pkgutil.iter_modules(__path__):
-        if info.name.startswith("_"):
-            continue
-        spec = getattr(importlib.import_module(f"{__name__}.{info.name}"), "PLANT", None)
-        if isinstance(spec, PlantKind):
-            found.append(spec)
+    found = discover(__path__, __name__, "PLANT", PlantKind)
     found.sort(key=lambda p: (p.order, p.kind))
-    kinds_found = [p.kind for p in found]
-    dup = {k for k in kinds_found if kinds_found.count(k) > 1}
-    if dup:
-        raise RuntimeError(f"two plant modules declare the kind {sorted(dup)[0]!r}")
+    require_unique("plant", "kind", [p.kind for p in found])
     _REGISTRY.clear()
     _REGISTRY.update({p.kind: p for p in found})
     return _REGISTRY

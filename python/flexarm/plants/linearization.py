@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 
@@ -84,13 +83,6 @@ class Linearization:
             )
         return np.asarray(self.C[self.outputs.index(name)], dtype=float)
 
-    def input_column(self, name: str) -> np.ndarray:
-        if name not in self.inputs:
-            raise ScenarioError(
-                f"the plant has no input {name!r} (its inputs: {', '.join(self.inputs)})"
-            )
-        return np.asarray(self.B[:, self.inputs.index(name)], dtype=float)
-
     @cached_property
     def _modes(self) -> tuple[np.ndarray, np.ndarray]:
         if self.modal_frequencies is not None and self.modal_damping is not None:
@@ -133,15 +125,3 @@ class Linearization:
                 "does not define; give model.statespace.rigid_inertia (kg m^2)"
             )
         return float(self.rigid_inertia)
-
-    def to_dict(self) -> dict[str, Any]:
-        """Names and matrices as JSON-ready lists."""
-        return {
-            "A": self.A.tolist(),
-            "B": self.B.tolist(),
-            "C": self.C.tolist(),
-            "D": self.D.tolist(),
-            "states": list(self.states),
-            "inputs": list(self.inputs),
-            "outputs": list(self.outputs),
-        }
