@@ -339,3 +339,26 @@ def test_a_study_and_the_report_run_on_a_state_space_plant(fed_file, tmp_path, c
     )
     assert main(["study", "--scenario", str(study), "--out", str(tmp_path / "s")]) == 0
     capsys.readouterr()
+
+
+def test_simulate_runs_a_plant_in_a_basis_of_its_own(tmp_path, capsys):
+    """A two-state plant (a hub on a spring) with no block order: the command runs, and the
+    tip-deflection PSD's peak (here w(L) = theta / 2) is the closed loop's frequency
+    sqrt(400 + kp) / 2 pi (kp = 1.2 N m/rad, unit inertia), to the 1 Hz bins of its 1 s
+    segments."""
+    import json
+
+    from flexarm.__main__ import main
+
+    path = tmp_path / "spring.toml"
+    path.write_text(
+        '[model]\nkind = "statespace"\n[model.statespace]\n'
+        "A = [[0.0, 1.0], [-400.0, -0.4]]\nB = [[0.0], [1.0]]\n"
+        "C = [[1.0, 0.0], [0.0, 1.0], [0.5, 0.0]]\n"
+        'outputs = ["hub_angle", "hub_rate", "tip_deflection"]\n'
+        "[initial_state]\nvalues = [0.01, 0.0]\n"
+        "[simulation]\nduration_s = 8.0\n"
+    )
+    assert main(["simulate", "--controller", "pd", "--scenario", str(path), "--json"]) == 0
+    peaks = json.loads(capsys.readouterr().out)["metrics"]["psd_peaks_hz"]
+    assert peaks[0] == pytest.approx(np.sqrt(401.2) / (2 * np.pi), abs=0.6)

@@ -155,7 +155,8 @@ def trajectory_metrics(
             "max_abs": float(np.max(np.abs(traj.control))),
             "rms": float(np.sqrt(np.mean(traj.control**2))),
         },
-        "psd_peaks_hz": psd_peaks(spectrum, max_peaks=traj.n_modes).tolist(),
+        # a plant not in block order (n_modes 0) keeps every peak its PSD has
+        "psd_peaks_hz": psd_peaks(spectrum, max_peaks=traj.n_modes or None).tolist(),
     }
     if open_loop is not None and open_loop_peaks_hz is not None:
         metrics["reduction_db"] = [

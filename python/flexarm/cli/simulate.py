@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
             analysis["psd_overlap"],
         )
         metrics = trajectory_metrics(
-            traj, analysis, spectrum, psd_peaks(spectrum, max_peaks=scenario.n_modes)
+            traj, analysis, spectrum, psd_peaks(spectrum, max_peaks=scenario.linearization.n_flexible_modes)
         )
     if args.csv is not None:
         atomic_write(args.csv, lambda stream: write_csv(traj, stream))
