@@ -15,6 +15,14 @@ REPORT_ARGS ?=
 PYBIND11_VERSION := 3.1.0
 STUBGEN_VERSION := 2.5.5
 
+# The C++ compiler, when the build tree is first configured: $CXX if set (`CXX=g++ make test`),
+# otherwise clang++ where it is installed with OpenMP (SUNDIALS' CMake package needs OpenMP;
+# .ci/system-packages.sh installs clang and libomp-dev where it can), otherwise the system's
+# c++. Clang compiles flexarm's template-heavy C++ in about 55 % of GCC 12's time
+# (docs/performance.md, "The compiler"); the tests hold both to the same results.
+PICK_CXX = command -v clang++ >/dev/null 2>&1 && echo 'int main() {}' | \
+  clang++ -fopenmp -x c++ - -o /dev/null 2>/dev/null && echo clang++ || echo c++
+
 PY := $(VENV)/bin/python
 CMAKE := $(VENV)/bin/cmake
 SOURCES := $(shell find cpp python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
@@ -73,7 +81,7 @@ $(VENV)/.deps: pyproject.toml | system-packages
 # `cmake -S . -B dir` still builds the C++ project on its own.
 $(BUILD)/.installed: $(VENV)/.deps $(SOURCES) $(CPP_TEST_SOURCES)
 	@echo "flexarm: building the C++ core and the module in $(BUILD)/cpp (several minutes the first time, seconds after)"
-	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps \
+	CXX="$${CXX:-$$($(PICK_CXX))}" CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps \
 	  -Cbuild-dir=$(BUILD)/cpp -Ccmake.define.FLEXARM_BUILD_TESTS=ON \
 	  -Ccmake.define.FLEXARM_INSTALL=ON "-Cbuild.targets=_core;flexarm_fmu" .
 	@touch $@

@@ -5,36 +5,34 @@ include(GoogleTest)
 # results and are not timed (bench/ times), and most of their compile time is Eigen and
 # GoogleTest templates that -O3 optimises hard. What they test, the flexarm:: libraries, keeps
 # the build type's flags, -ffp-contract=off included (top-level CMakeLists.txt), and without
-# -ffast-math the optimisation level does not change a result. A test that compiles flexarm's
-# own fast code into itself (the step kernels of cpp/src/sim, to hold them to the library's
-# bits) is declared OPTIMIZED and keeps the build type's flags.
+# -ffast-math the optimisation level does not change a result. That holds for the fast path's
+# private kernels too, which test_step_kernel and test_signals compile into themselves: the
+# library's own compiled copies are held to the same bits through simulate() in those tests.
 function(flexarm_test_optimization target)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${target} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O1>)
   endif()
 endfunction()
 
-# flexarm_add_test(<name> [OPTIMIZED] [NO_PCH] [extra libraries...]): one GoogleTest
-# executable per header under test, from test_<name>.cpp, linked only against flexarm:: targets.
-# The tests at -O1 share one precompiled header of Eigen and GoogleTest (made by the first of
-# them): parsing the two takes about 3.5 s per test, more than many tests take to compile.
-# NO_PCH for a test that must define something before Eigen (EIGEN_RUNTIME_NO_MALLOC).
+# flexarm_add_test(<name> [NO_PCH] [extra libraries...]): one GoogleTest executable per header
+# under test, from test_<name>.cpp, linked only against flexarm:: targets. The tests share one
+# precompiled header of Eigen and GoogleTest (made by the first of them): parsing the two takes
+# about 3.5 s per test, more than many tests take to compile. NO_PCH for a test that must
+# define something before Eigen (EIGEN_RUNTIME_NO_MALLOC).
 function(flexarm_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "OPTIMIZED;NO_PCH" "" "")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_PCH" "" "")
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE flexarm::core GTest::gtest_main
                                              ${arg_UNPARSED_ARGUMENTS})
   flexarm_set_warnings(test_${name})
-  if(NOT arg_OPTIMIZED)
-    flexarm_test_optimization(test_${name})
-    if(NOT arg_NO_PCH)
-      get_property(owner GLOBAL PROPERTY FLEXARM_TEST_PCH_OWNER)
-      if(owner)
-        target_precompile_headers(test_${name} REUSE_FROM ${owner})
-      else()
-        target_precompile_headers(test_${name} PRIVATE <Eigen/Dense> <gtest/gtest.h>)
-        set_property(GLOBAL PROPERTY FLEXARM_TEST_PCH_OWNER test_${name})
-      endif()
+  flexarm_test_optimization(test_${name})
+  if(NOT arg_NO_PCH)
+    get_property(owner GLOBAL PROPERTY FLEXARM_TEST_PCH_OWNER)
+    if(owner)
+      target_precompile_headers(test_${name} REUSE_FROM ${owner})
+    else()
+      target_precompile_headers(test_${name} PRIVATE <Eigen/Dense> <gtest/gtest.h>)
+      set_property(GLOBAL PROPERTY FLEXARM_TEST_PCH_OWNER test_${name})
     endif()
   endif()
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
@@ -48,7 +46,7 @@ flexarm_add_test(simulate)
 flexarm_add_test(batch)
 flexarm_add_test(batch_metrics)
 flexarm_add_test(plant)
-flexarm_add_test(signals OPTIMIZED)
+flexarm_add_test(signals)
 flexarm_add_test(riccati)
 # test_riccati also tests the private linear algebra of cpp/src/linalg/ (in flexarm::core).
 target_include_directories(test_riccati PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
@@ -59,7 +57,7 @@ target_include_directories(test_rk4_stability PRIVATE ${PROJECT_SOURCE_DIR}/cpp/
 # test_signals checks the loop's private noise generator (cpp/src/sim/loop_internal.hpp).
 target_include_directories(test_signals PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # test_step_kernel checks the fast path's private kernel (cpp/src/sim/step_kernel.hpp).
-flexarm_add_test(step_kernel OPTIMIZED)
+flexarm_add_test(step_kernel)
 target_include_directories(test_step_kernel PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 flexarm_add_test(cvode_integrator)
 flexarm_add_test(quasi_polynomial)

@@ -143,10 +143,14 @@ Counts count_allocations(Body&& body) {
 
 // Keeps the optimiser from dropping a result.
 volatile double g_sink = 0.0;
+// The pointers escape through it: a compiler may remove a new/delete or malloc/free pair
+// whose pointer does not escape (clang does, at -O1).
+void* volatile g_escape = nullptr;
 
 TEST(RuntimeAllocation, TheWitnessesFireOnADeliberateAllocation) {
   const Counts by_new = count_allocations([] {
     int* p = new int(3);
+    g_escape = p;
     g_sink = *p;
     delete p;
   });
@@ -166,6 +170,7 @@ TEST(RuntimeAllocation, TheWitnessesFireOnADeliberateAllocation) {
   }
   const Counts by_malloc = count_allocations([] {
     void* p = std::malloc(16);
+    g_escape = p;
     g_sink = p != nullptr ? 1.0 : 0.0;
     std::free(p);
   });

@@ -196,7 +196,7 @@ TEST(DesignControllersOnRuntime, SameStepsAndAlwaysThrow) {
   EXPECT_THROW(flexarm::DelayedFeedbackController(0.0, 5), flexarm::InvalidArgument);
   EXPECT_THROW(flexarm::DelayedFeedbackController(55.0, 0), flexarm::InvalidArgument);
   EXPECT_THROW(flexarm::PdController(NAN, 0.8), flexarm::InvalidArgument);
-  EXPECT_THROW(flexarm::StateFeedbackController(Eigen::VectorXd()), flexarm::InvalidArgument);
+  EXPECT_THROW(flexarm::StateFeedbackController{Eigen::VectorXd()}, flexarm::InvalidArgument);
   try {
     flexarm::DelayedFeedbackController bad(0.0, 5);
     FAIL() << "no exception";

@@ -56,7 +56,9 @@ std::vector<BatchStatus> simulate_batch(const std::vector<BatchItem>& items,
   }
   detail::require(threads >= 0, "threads", "an integer >= 0 (0: all cores)", threads);
   const int nx = items.empty() ? 0 : item_states(items[0]);
-  const auto [m, groups] = items.empty() ? std::pair<int, int>{1, 1} : item_shape(items[0]);
+  const std::pair<int, int> shape =
+      items.empty() ? std::pair<int, int>{1, 1} : item_shape(items[0]);
+  const int m = shape.first, groups = shape.second;  // named: the worker lambda captures them
   const Eigen::Index n_out = kNumOutputs * groups, channels = runtime::kNumSensors * groups;
   std::vector<BatchStatus> statuses(items.size());
 

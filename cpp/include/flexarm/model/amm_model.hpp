@@ -30,10 +30,14 @@ struct Damping {
   /// Modal only: one ratio per flexible mode, or a single one for every mode.
   Eigen::VectorXd ratios;
 
-  static Damping rayleigh(double alpha, double beta) { return {Kind::Rayleigh, alpha, beta, 0, 0}; }
-  static Damping stiffness_ratio(double zeta1) { return {Kind::StiffnessRatio, 0, 0, zeta1, 0}; }
+  static Damping rayleigh(double alpha, double beta) {
+    return {Kind::Rayleigh, alpha, beta, 0, 0, {}};
+  }
+  static Damping stiffness_ratio(double zeta1) {
+    return {Kind::StiffnessRatio, 0, 0, zeta1, 0, {}};
+  }
   static Damping modal_ratios(double zeta1, double zeta2) {
-    return {Kind::ModalRatios, 0, 0, zeta1, zeta2};
+    return {Kind::ModalRatios, 0, 0, zeta1, zeta2, {}};
   }
   static Damping modal(Eigen::VectorXd ratios) {
     return {Kind::Modal, 0, 0, 0, 0, std::move(ratios)};
