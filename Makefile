@@ -15,28 +15,22 @@ REPORT_ARGS ?=
 PYBIND11_VERSION := 3.1.0
 STUBGEN_VERSION := 2.5.5
 
-# The C++ compiler, when the build tree is first configured: $CXX if set (`CXX=g++ make test`),
-# otherwise clang++ where it is installed with OpenMP (SUNDIALS' CMake package needs OpenMP;
-# .ci/system-packages.sh installs clang and libomp-dev where it can), otherwise the system's
-# c++. Clang compiles flexarm's template-heavy C++ in about 55 % of GCC 12's time
-# (docs/performance.md, "The compiler"); the tests hold both to the same results.
-PICK_CXX = command -v clang++ >/dev/null 2>&1 && echo 'int main() {}' | \
-  clang++ -fopenmp -x c++ - -o /dev/null 2>/dev/null && echo clang++ || echo c++
-
 PY := $(VENV)/bin/python
 CMAKE := $(VENV)/bin/cmake
 SOURCES := $(shell find cpp python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 CPP_TEST_SOURCES := $(shell find tests/cpp examples -type f 2>/dev/null)
 
-.PHONY: report test test-cpp test-python bench stubs system-packages clean
+.PHONY: report test test-cpp test-python bench stubs system-packages optional-packages clean
 
-report: $(BUILD)/.installed
+report: $(BUILD)/.installed $(VENV)/.deps
 	$(PY) -m flexarm report $(REPORT_ARGS)
 
-# pytest needs only the module, so the C++ tests compile (at a lower priority, their log in
+# One make with three jobs: the set-up's downloads (the Python packages the module's build
+# does not need, the optional Debian packages) run while the module compiles; pytest needs
+# only the module, so the C++ tests compile (at a lower priority, their log in
 # $(BUILD)/tests-build.log) while pytest runs: on 2 cores pytest leaves most of a core idle.
-test: $(BUILD)/.installed
-	@$(MAKE) --no-print-directory -j2 test-cpp test-python
+test:
+	@$(MAKE) --no-print-directory -j3 test-cpp test-python
 
 test-cpp: $(BUILD)/.installed
 	@echo "flexarm: building the C++ tests (log: $(BUILD)/tests-build.log)"
@@ -44,17 +38,17 @@ test-cpp: $(BUILD)/.installed
 	  || (cat $(BUILD)/tests-build.log; exit 1)
 	$(VENV)/bin/ctest --test-dir $(BUILD)/cpp --output-on-failure -j $(JOBS)
 
-test-python: $(BUILD)/.installed
+test-python: $(BUILD)/.installed $(VENV)/.deps optional-packages
 	$(PY) -m pytest -q
 
-bench: $(BUILD)/.installed
+bench: $(BUILD)/.installed $(VENV)/.deps
 	$(CMAKE) --build $(BUILD)/cpp -j $(JOBS)
 	$(PY) bench/run.py --build-dir $(BUILD)/cpp
 
 # Regenerate the type stubs of the compiled module (python/flexarm/_core/, a stub package: the
 # module has the submodule limits) after a change to python/bindings/; `make test` checks them
 # against the module (tests/python/test_stubs.py).
-stubs: $(BUILD)/.installed
+stubs: $(BUILD)/.installed $(VENV)/.deps
 	rm -rf $(BUILD)/stubs
 	cd $(BUILD) && $(abspath $(PY)) -m pybind11_stubgen flexarm._core -o stubs
 	rm -rf python/flexarm/_core
@@ -63,11 +57,21 @@ stubs: $(BUILD)/.installed
 system-packages:
 	@bash .ci/system-packages.sh
 
-$(VENV)/.deps: pyproject.toml | system-packages
+optional-packages: | system-packages
+	@bash .ci/system-packages.sh --optional
+
+# The Python packages in two steps: what the module's build needs first, the rest (the
+# runtime, the tests' and the optional extras') while the module compiles. The second pip
+# adds packages beside the first's and changes none of them.
+$(VENV)/.build-deps: pyproject.toml | system-packages
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q "scikit-build-core>=0.10" "pybind11==$(PYBIND11_VERSION)" \
+	  "cmake>=3.16" ninja
+	touch $@
+
+$(VENV)/.deps: $(VENV)/.build-deps
 	$(PY) -m pip install -q "numpy>=1.24" "scipy>=1.10" "matplotlib>=3.7" "pytest>=7.4" \
-	  "scikit-build-core>=0.10" "pybind11==$(PYBIND11_VERSION)" "cmake>=3.16" ninja \
 	  "control>=0.10" "dask[distributed]>=2024.8" "pyarrow>=15" "playwright>=1.40" \
 	  "nfoursid>=1.0" "pyuff>=2.4" "fmpy>=0.3.20" \
 	  "pybind11-stubgen==$(STUBGEN_VERSION)"
@@ -79,9 +83,9 @@ $(VENV)/.deps: pyproject.toml | system-packages
 # in the same tree, and ctest runs in it. A plain `pip install .`
 # builds only the module (the tests and install rules are off by default there), and
 # `cmake -S . -B dir` still builds the C++ project on its own.
-$(BUILD)/.installed: $(VENV)/.deps $(SOURCES) $(CPP_TEST_SOURCES)
+$(BUILD)/.installed: $(VENV)/.build-deps $(SOURCES) $(CPP_TEST_SOURCES)
 	@echo "flexarm: building the C++ core and the module in $(BUILD)/cpp (several minutes the first time, seconds after)"
-	CXX="$${CXX:-$$($(PICK_CXX))}" CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps \
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps \
 	  -Cbuild-dir=$(BUILD)/cpp -Ccmake.define.FLEXARM_BUILD_TESTS=ON \
 	  -Ccmake.define.FLEXARM_INSTALL=ON "-Cbuild.targets=_core;flexarm_fmu" .
 	@touch $@
