@@ -72,7 +72,7 @@ TEST(LuenbergerObserver, ErrorDecaysWithThePlacedPolesClosedForm) {
   }
   // and the poles themselves, by a second algorithm
   const Eigen::Matrix2d closed = A - L * C;
-  Eigen::EigenSolver<Eigen::Matrix2d> eig(closed);
+  Eigen::EigenSolver<MatrixXd> eig(closed);  // dynamic: the fixed 2 x 2 one compiles for 20 s
   const double a = eig.eigenvalues()(0).real(), b = eig.eigenvalues()(1).real();
   EXPECT_NEAR(std::max(a, b), p1, 1e-12);
   EXPECT_NEAR(std::min(a, b), p2, 1e-12);
