@@ -71,7 +71,9 @@ TEST(SimulateBatchMetrics, EqualsTheMetricsOfEachRunsOwnSimulateCall) {
         flexarm::simulate_batch_metrics(items, from, opts, MetricOptions{}, statuses, threads);
     ASSERT_EQ(metrics.size(), items.size());
     for (std::size_t i = 0; i < items.size(); ++i) {
-      if (i == 5) EXPECT_EQ(statuses[i].kind, flexarm::BatchStatus::Kind::Divergent);
+      if (i == 5) {
+        EXPECT_EQ(statuses[i].kind, flexarm::BatchStatus::Kind::Divergent);
+      }
       if (statuses[i].kind == flexarm::BatchStatus::Kind::Divergent) {  // also some DFS gains
         EXPECT_THROW(flexarm::simulate(model, items[i].controller, items[i].x0, opts),
                      flexarm::NumericalError);
@@ -90,7 +92,9 @@ TEST(SimulateBatchMetrics, EqualsTheMetricsOfEachRunsOwnSimulateCall) {
       EXPECT_EQ(metrics[i].tip_rms, e.tip_rms);
       EXPECT_EQ(metrics[i].torque_peak, e.torque_peak);
       EXPECT_EQ(metrics[i].residual, e.residual);
-      if (!std::isnan(e.settling_time_s)) EXPECT_EQ(metrics[i].settling_time_s, e.settling_time_s);
+      if (!std::isnan(e.settling_time_s)) {
+        EXPECT_EQ(metrics[i].settling_time_s, e.settling_time_s);
+      }
     }
   }
 }

@@ -31,6 +31,11 @@ inline void count_eigen_allocation() { g_allocations.fetch_add(1); }
 #include "paper_scenario.hpp"
 #include "portable_random.hpp"
 
+// The replacements pair malloc with free, which GCC's -Wmismatched-new-delete cannot see
+// through at the inlined call sites.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t size) {
   if (g_armed.load()) g_allocations.fetch_add(1);
   void* p = std::malloc(size == 0 ? 1 : size);

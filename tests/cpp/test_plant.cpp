@@ -203,7 +203,9 @@ TEST(NonlinearPlant, DiffersFromTheLinearModelAtSecondOrderInTheAmplitude) {
       std::printf("tip force %d, amplitude %g: relative difference %.3e\n", with_force, a,
                   difference);
       EXPECT_LT(difference, 0.01);
-      if (previous > 0.0) EXPECT_NEAR(previous / difference, 4.0, 0.6) << "amplitude " << a;
+      if (previous > 0.0) {
+        EXPECT_NEAR(previous / difference, 4.0, 0.6) << "amplitude " << a;
+      }
       previous = difference;
     }
   }

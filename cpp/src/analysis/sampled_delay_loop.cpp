@@ -41,8 +41,8 @@ double sampled_radius(const DelayLoop& loop, const ZohDiscretization& zoh,
   const Eigen::VectorXcd ev = linalg::balanced_eigenvalues(Ld, "the lifted sampled loop");
   if (eigenvalues) {
     std::vector<std::complex<double>> v(ev.data(), ev.data() + ev.size());
-    std::sort(v.begin(), v.end(), [](auto a, auto c) {
-      return std::abs(a) != std::abs(c) ? std::abs(a) > std::abs(c) : a.imag() > c.imag();
+    std::sort(v.begin(), v.end(), [](auto a, auto b) {
+      return std::abs(a) != std::abs(b) ? std::abs(a) > std::abs(b) : a.imag() > b.imag();
     });
     *eigenvalues = Eigen::Map<Eigen::VectorXcd>(v.data(), static_cast<Eigen::Index>(v.size()));
   }

@@ -181,8 +181,8 @@ StabilityChart stability_chart(const Eigen::Ref<const Eigen::MatrixXd>& A,
     }
   };
   parallel_for(gains.size(), row);
-  for (const auto& points : critical) {
-    chart.critical.insert(chart.critical.end(), points.begin(), points.end());
+  for (const auto& row_points : critical) {
+    chart.critical.insert(chart.critical.end(), row_points.begin(), row_points.end());
   }
   return chart;
 }
