@@ -27,8 +27,9 @@ report: $(BUILD)/.installed $(VENV)/.deps
 
 # One make with three jobs: the set-up's downloads (the Python packages the module's build
 # does not need, the optional Debian packages) run while the module compiles; pytest needs
-# only the module, so the C++ tests compile (at a lower priority, their log in
-# $(BUILD)/tests-build.log) while pytest runs: on 2 cores pytest leaves most of a core idle.
+# the module and those downloads, not the C++ tests, so the C++ tests compile (at a lower
+# priority, their log in $(BUILD)/tests-build.log) while pytest runs: on 2 cores pytest
+# leaves most of a core idle.
 test:
 	@$(MAKE) --no-print-directory -j3 test-cpp test-python
 
